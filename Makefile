@@ -1,0 +1,48 @@
+# Sightline: two commands on a fresh machine with python3 and pip.
+#   make        create the environment from uv.lock and run the whole pipeline
+#   make test   create the environment and run the test suite
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+CORES ?= all
+
+.PHONY: all env run test lint format dryrun bench clean-outputs regenerate-raw
+
+all: run
+
+$(BIN)/snakemake: uv.lock pyproject.toml
+	@$(PYTHON) -m uv --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet uv
+	$(PYTHON) -m uv sync --frozen --python $(PYTHON)
+	@touch $@
+
+env: $(BIN)/snakemake
+
+run: env
+	$(BIN)/snakemake --cores $(CORES)
+
+dryrun: env
+	$(BIN)/snakemake --cores $(CORES) --dry-run
+
+test: env
+	$(BIN)/python -m pytest -n 2 --dist loadgroup
+
+lint: env
+	$(BIN)/ruff check workflow tests scripts
+	$(BIN)/ruff format --check workflow tests scripts
+	$(BIN)/snakefmt --check Snakefile workflow/rules
+	$(BIN)/snakemake --lint
+
+format: env
+	$(BIN)/ruff format workflow tests scripts
+	$(BIN)/ruff check --fix workflow tests scripts
+	$(BIN)/snakefmt Snakefile workflow/rules
+
+bench: env
+	$(BIN)/python scripts/bench_all.py
+
+regenerate-raw: env
+	$(BIN)/sightline simulate-bundle raw --truth-dir data/truth
+
+clean-outputs:
+	rm -rf intermediate reports .snakemake

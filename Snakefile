@@ -1,0 +1,32 @@
+# Sightline: raw smartphone logs -> validated streams -> calibration -> orientation fusion ->
+# poses -> paired lines of sight -> intersections -> error tables and reports.
+# Stage rules live in workflow/rules/*.smk; they stay thin and call the `sightline` package.
+from snakemake.utils import min_version, validate
+
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+
+
+rule all:
+    input:
+        lambda wildcards: all_targets(),
+    default_target: True
+
+
+include: "workflow/rules/ingest.smk"
+include: "workflow/rules/calibrate.smk"
+include: "workflow/rules/fuse.smk"
+include: "workflow/rules/field.smk"
+include: "workflow/rules/validation_studies.smk"
+include: "workflow/rules/studies.smk"
+include: "workflow/rules/benchmarks.smk"
+include: "workflow/rules/report.smk"

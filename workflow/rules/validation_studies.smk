@@ -1,0 +1,1 @@
+# (rules of this stage family are added here)

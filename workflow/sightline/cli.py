@@ -1,0 +1,44 @@
+"""``sightline`` command-line entry point.
+
+Sub-commands live in ``sightline.commands.<name>``; each module provides
+``add_arguments(parser)`` and ``run(args) -> int``. Exit codes: 0 success / usable,
+1 the input is not usable, 2 usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+#: name -> one-line help; the module is sightline.commands.<name with - replaced by _>
+COMMANDS = {
+    "validate": "read and validate sensor logs or session folders, print a summary per stream",
+    "simulate": "write a simulated session folder (logs + session.yaml) and its truth file",
+    "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="sightline", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, help_text in COMMANDS.items():
+        module = importlib.import_module(f"sightline.commands.{name.replace('-', '_')}")
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        module.add_arguments(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
+        return int(exc.code or 0)
+    return int(args._module.run(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

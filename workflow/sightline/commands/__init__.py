@@ -1,0 +1,1 @@
+"""Sub-commands of the ``sightline`` CLI (see ``sightline.cli``)."""

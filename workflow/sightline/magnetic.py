@@ -1,0 +1,63 @@
+"""The Earth's magnetic field from the World Magnetic Model (via ``pygeomag``).
+
+The model epoch is chosen from the date (WMM2010, WMM2015v2, WMM2020, WMM2025), so a 2018
+recording uses WMM2015v2 as the phone would have at the time.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+_MODELS = ((2010.0, "wmm/WMM_2010.COF"), (2015.0, "wmm/WMM_2015v2.COF"), (2020.0, "wmm/WMM_2020.COF"), (2025.0, "wmm/WMM_2025.COF"))
+
+
+class EarthField(NamedTuple):
+    """Main field at one place and time."""
+
+    declination_deg: float  # east of true north
+    inclination_deg: float  # positive down
+    intensity_uT: float  # total intensity
+    enu_uT: NDArray[np.float64]  # (3,) field vector in ENU, microtesla
+
+
+def decimal_year(date: str | dt.date) -> float:
+    """Decimal year of an ISO date string or ``date``."""
+    d = dt.date.fromisoformat(date) if isinstance(date, str) else date
+    start = dt.date(d.year, 1, 1)
+    days = (dt.date(d.year + 1, 1, 1) - start).days
+    return d.year + (d - start).days / days
+
+
+@lru_cache(maxsize=8)
+def _model(coefficients: str):
+    from pygeomag import GeoMag
+
+    return GeoMag(coefficients_file=coefficients)
+
+
+def earth_field(lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.date) -> EarthField:
+    """WMM main field at a geodetic position and date.
+
+    Raises
+    ------
+    ValueError
+        When the date is outside 2010..2030 (no WMM coefficients shipped for it).
+    """
+    year = decimal_year(date)
+    usable = [path for epoch, path in _MODELS if epoch <= year < epoch + 5.0]
+    if not usable:
+        raise ValueError(f"date {date}: outside the World Magnetic Model epochs 2010-2030")
+    r = _model(usable[0]).calculate(glat=lat_deg, glon=lon_deg, alt=alt_m / 1000.0, time=year)
+    nt_to_ut = 1e-3
+    enu = np.array([r.y, r.x, -r.z]) * nt_to_ut  # WMM: x north, y east, z down (nT)
+    return EarthField(float(r.d), float(r.i), float(r.f) * nt_to_ut, enu)
+
+
+def declination_deg(lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.date) -> float:
+    """Magnetic declination (degrees east of true north) from the WMM."""
+    return earth_field(lat_deg, lon_deg, alt_m, date).declination_deg
