@@ -1,0 +1,1 @@
+"""Report writers: great-tables HTML tables with CSV twins, matplotlib figures, index page."""

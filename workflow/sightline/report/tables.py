@@ -1,0 +1,88 @@
+"""Tables as a CSV twin (machine-readable) plus a standalone great-tables HTML page."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+import re
+from pathlib import Path
+
+import polars as pl
+from great_tables import GT
+
+PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{title}</title>
+<style>body{{font-family:system-ui,sans-serif;margin:2em;max-width:80em}}
+p.note{{color:#444;max-width:60em}}</style></head>
+<body>
+{body}
+</body></html>
+"""
+
+
+def write_csv(df: pl.DataFrame, path: str | Path, float_precision: int | None = None) -> Path:
+    """Write the machine-readable twin of a table (UTF-8, header, ``.`` decimal)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    df.write_csv(path, float_precision=float_precision)
+    return path
+
+
+def gt_table(
+    df: pl.DataFrame,
+    title: str,
+    subtitle: str | None = None,
+    decimals: int | Mapping[str, int] = 4,
+    source_note: str | None = None,
+) -> GT:
+    """A great-tables table of ``df`` with numbers formatted.
+
+    ``decimals`` is one count for every float column or a ``{column: count}`` mapping.
+    """
+    table_id = re.sub(r"[^a-z0-9]+", "-", title.lower()).strip("-") or "table"
+    gt = GT(df, id=table_id).tab_header(title=title, subtitle=subtitle)
+    floats = [c for c, t in df.schema.items() if t.is_float()]
+    if isinstance(decimals, Mapping):
+        for col, n in decimals.items():
+            if col in df.columns:
+                gt = gt.fmt_number(columns=col, decimals=n)
+        rest = [c for c in floats if c not in decimals]
+        if rest:
+            gt = gt.fmt_number(columns=rest, n_sigfig=5)
+    elif floats:
+        gt = gt.fmt_number(columns=floats, decimals=decimals)
+    if source_note:
+        gt = gt.tab_source_note(source_note)
+    return gt
+
+
+def write_html_page(
+    path: str | Path,
+    title: str,
+    tables: Sequence[GT] = (),
+    notes: Sequence[str] = (),
+    images: Sequence[str] = (),
+) -> Path:
+    """Write a standalone HTML page (opens offline) with notes, tables and relative images."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    parts = [f"<h1>{title}</h1>"]
+    parts += [f'<p class="note">{n}</p>' for n in notes]
+    parts += [t.as_raw_html() for t in tables]
+    parts += [f'<p><img src="{src}" alt="{src}" style="max-width:100%"></p>' for src in images]
+    path.write_text(PAGE.format(title=title, body="\n".join(parts)))
+    return path
+
+
+def write_table(
+    df: pl.DataFrame,
+    csv_path: str | Path,
+    html_path: str | Path,
+    title: str,
+    subtitle: str | None = None,
+    decimals: int | Mapping[str, int] = 4,
+    notes: Sequence[str] = (),
+    images: Sequence[str] = (),
+) -> None:
+    """Write ``df`` as CSV and as a great-tables HTML page with optional notes and figures."""
+    write_csv(df, csv_path)
+    write_html_page(html_path, title, [gt_table(df, title, subtitle, decimals)], notes, images)
