@@ -16,6 +16,11 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 
 
+wildcard_constraints:
+    session=r"[A-Za-z0-9_-]+",
+    observer=r"[A-Za-z0-9_-]+",
+
+
 rule all:
     input:
         lambda wildcards: all_targets(),

@@ -1,4 +1,4 @@
-# Shared helpers for all rule files: paths, session discovery, per-session parameters.
+# Shared helpers for every stage family (paths, session discovery, per-session parameters).
 from pathlib import Path
 
 from sightline.sessions import discover_sessions, load_schema, session_config
@@ -9,18 +9,13 @@ REPORTS = config["paths"]["reports_dir"]
 CONFIG_SCHEMA = load_schema("config.schema.yaml")
 SESSIONS = discover_sessions(RAW)
 
-# Each rule file appends the final targets it contributes; `rule all` and the index page
-# collect them. Entries are strings or callables returning lists of strings.
+# Each stage family appends the final targets it contributes; the default target and the
+# index page collect them. Entries are strings or callables returning lists of strings.
 TARGETS = []
 
 
-wildcard_constraints:
-    session=r"[A-Za-z0-9_-]+",
-    observer=r"[A-Za-z0-9_-]+",
-
-
 def all_targets():
-    """Every final target registered by the rule files (index page last)."""
+    """Every final target registered by the stage families (index page last)."""
     out = []
     for item in TARGETS:
         out.extend(item() if callable(item) else [item])
