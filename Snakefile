@@ -3,7 +3,6 @@
 # Stage rules live in workflow/rules/*.smk; they stay thin and call the `sightline` package.
 from snakemake.utils import min_version, validate
 
-
 min_version("9.0")
 
 
@@ -22,9 +21,9 @@ wildcard_constraints:
 
 
 rule all:
+    default_target: True
     input:
         lambda wildcards: all_targets(),
-    default_target: True
 
 
 include: "workflow/rules/ingest.smk"

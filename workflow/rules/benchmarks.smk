@@ -1,1 +1,31 @@
-# (rules of this stage family are added here)
+# Benchmarks: the fusion methods (and peer libraries, when installed) against BROAD's
+# optical ground truth, over every .mat trial in benchmarks.broad_dir.
+from pathlib import Path
+
+from sightline.adapters import broad as broad_adapter
+
+BROAD_TRIALS = sorted(
+    str(p) for p in Path(config["benchmarks"]["broad_dir"]).glob("*.mat")
+)
+BENCH_REPORTS = f"{REPORTS}/benchmarks"
+
+
+rule broad_benchmark:
+    input:
+        trials=BROAD_TRIALS,
+    output:
+        csv=f"{BENCH_REPORTS}/broad.csv",
+        html=f"{BENCH_REPORTS}/broad.html",
+        png=f"{BENCH_REPORTS}/broad.png",
+    log:
+        f"{INTER}/logs/benchmarks/broad.log",
+    params:
+        benchmarks=config["benchmarks"],
+        fusion=config["fusion"],
+        calibration=config["calibration"],
+    run:
+        broad_adapter.run(input, output, params, wildcards, log)
+
+
+if BROAD_TRIALS:
+    TARGETS.append(f"{BENCH_REPORTS}/broad.csv")

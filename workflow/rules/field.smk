@@ -1,1 +1,181 @@
-# (rules of this stage family are added here)
+# Field tests (report Chapter 6): poses -> paired epochs -> intersections -> metrics per
+# session -> the Figure 6-29 summary; and the GPS-on-a-marker reports (Figures 6-2/6-3).
+# Every tunable reaches a rule through params (config sections pose, pairing, intersection,
+# metrics as seen by the session, and the session.yaml values the stage reads).
+import yaml
+
+from sightline.adapters import field as field_adapter
+
+FIELD_SESSIONS = sessions_of_kind("field_test")
+GPS_STATIC_SESSIONS = sessions_of_kind("gps_static")
+FIELD_REPORTS = f"{REPORTS}/field_tests"
+PAPER_VALUES = config["paths"]["paper_values"]
+
+
+def field_observers(session):
+    return SESSIONS[session].observers()
+
+
+def field_files(session, pattern):
+    """`pattern` (with {o}) for every observer of the session, in observer order."""
+    return [pattern.format(s=session, o=o) for o in field_observers(session)]
+
+
+def field_session_info(session, *keys):
+    """The session.yaml values a field stage reads (so a change re-runs that stage only)."""
+    spec = SESSIONS[session].spec
+    obs = spec.get("observers", {})
+    info = {"session": session, "observers": field_observers(session)}
+    for key in keys:
+        if key == "surveyed":
+            info[key] = {o: obs[o].get("surveyed") for o in sorted(obs)}
+        elif key == "clock_offset_s":
+            info[key] = {o: obs[o].get("clock_offset_s", 0) for o in sorted(obs)}
+        elif key == "mode":
+            info[key] = spec.get("pairing", "elapsed")
+        elif key == "tolerance_s":
+            info[key] = spec.get("pairing_tolerance_s")
+        else:
+            info[key] = spec.get(key)
+    return info
+
+
+def gps_static_paper(session):
+    """The report's values for a gps_static session (paper_ref: gps_static_on_marker.<i>)."""
+    ref = SESSIONS[session].spec.get("paper_ref") or ""
+    name, _, index = ref.partition(".")
+    with open(PAPER_VALUES) as fh:
+        values = yaml.safe_load(fh) or {}
+    entries = (values.get("field_tests") or {}).get(name)
+    if isinstance(entries, list) and index.isdigit() and int(index) < len(entries):
+        return entries[int(index)]
+    return None
+
+
+rule pose:
+    input:
+        orientation=f"{INTER}/{{session}}/{{observer}}/orientation.parquet",
+        gps=f"{INTER}/{{session}}/{{observer}}/validated/gps.parquet",
+        gps_all=lambda w: field_files(
+            w.session, INTER + "/{s}/{o}/validated/gps.parquet"
+        ),
+    output:
+        f"{INTER}/{{session}}/{{observer}}/pose.parquet",
+    log:
+        f"{INTER}/{{session}}/{{observer}}/logs/pose.log",
+    params:
+        pose=lambda w: session_params(w.session, "pose"),
+    run:
+        field_adapter.run_pose(input, output, params, wildcards, log)
+
+
+rule pair:
+    input:
+        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
+        validation=lambda w: (
+            field_files(w.session, INTER + "/{s}/{o}/validation.json")
+            if field_session_info(w.session, "mode")["mode"] == "clock"
+            else []
+        ),
+    output:
+        pairs=f"{INTER}/{{session}}/pairs.parquet",
+        report=f"{INTER}/{{session}}/pairing.json",
+    log:
+        f"{INTER}/{{session}}/logs/pair.log",
+    params:
+        pairing=lambda w: session_params(w.session, "pairing"),
+        session=lambda w: field_session_info(
+            w.session, "mode", "tolerance_s", "window_s", "clock_offset_s"
+        ),
+    run:
+        field_adapter.run_pair(input, output, params, wildcards, log)
+
+
+rule intersect:
+    input:
+        pairs=f"{INTER}/{{session}}/pairs.parquet",
+        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
+    output:
+        intersections=f"{INTER}/{{session}}/intersections.parquet",
+        counts=f"{INTER}/{{session}}/intersection_counts.json",
+    log:
+        f"{INTER}/{{session}}/logs/intersect.log",
+    params:
+        intersection=lambda w: session_params(w.session, "intersection"),
+        session=lambda w: field_session_info(w.session, "target", "surveyed"),
+    run:
+        field_adapter.run_intersect(input, output, params, wildcards, log)
+
+
+rule field_metrics:
+    input:
+        intersections=f"{INTER}/{{session}}/intersections.parquet",
+        pairs=f"{INTER}/{{session}}/pairs.parquet",
+        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
+        gps=lambda w: field_files(w.session, INTER + "/{s}/{o}/validated/gps.parquet"),
+        paper_values=PAPER_VALUES,
+    output:
+        metrics_csv=f"{FIELD_REPORTS}/{{session}}/metrics.csv",
+        metrics_html=f"{FIELD_REPORTS}/{{session}}/metrics.html",
+        observers_csv=f"{FIELD_REPORTS}/{{session}}/observers.csv",
+        comparison_csv=f"{FIELD_REPORTS}/{{session}}/comparison.csv",
+        figure=f"{FIELD_REPORTS}/{{session}}/intersections.png",
+    log:
+        f"{INTER}/{{session}}/logs/field_metrics.log",
+    params:
+        metrics=lambda w: session_params(w.session, "metrics"),
+        session=lambda w: field_session_info(
+            w.session, "target", "surveyed", "window_s", "paper_ref", "description"
+        ),
+    run:
+        field_adapter.run_metrics(input, output, params, wildcards, log)
+
+
+rule field_summary:
+    input:
+        metrics=expand(f"{FIELD_REPORTS}/{{s}}/metrics.csv", s=FIELD_SESSIONS),
+        observers=expand(f"{FIELD_REPORTS}/{{s}}/observers.csv", s=FIELD_SESSIONS),
+        paper_values=PAPER_VALUES,
+    output:
+        csv=f"{FIELD_REPORTS}/summary.csv",
+        html=f"{FIELD_REPORTS}/summary.html",
+        overview=f"{FIELD_REPORTS}/overview.png",
+    log:
+        f"{INTER}/logs/field/field_summary.log",
+    params:
+        sessions=FIELD_SESSIONS,
+        observers={s: field_observers(s) for s in FIELD_SESSIONS},
+        paper_refs={s: SESSIONS[s].spec.get("paper_ref") for s in FIELD_SESSIONS},
+        failed=failed_sessions(),
+    run:
+        field_adapter.run_summary(input, output, params, log)
+
+
+rule gps_static:
+    input:
+        gps=f"{INTER}/{{session}}/main/validated/gps.parquet",
+    output:
+        csv=f"{REPORTS}/gps_static/{{session}}/gps_static.csv",
+        html=f"{REPORTS}/gps_static/{{session}}/gps_static.html",
+        figure=f"{REPORTS}/gps_static/{{session}}/gps_static.png",
+    log:
+        f"{INTER}/{{session}}/logs/gps_static.log",
+    params:
+        metrics=lambda w: session_params(w.session, "metrics"),
+        session=lambda w: {
+            **field_session_info(w.session, "truth", "description"),
+            "paper": gps_static_paper(w.session),
+        },
+    run:
+        field_adapter.run_gps_static(input, output, params, wildcards, log)
+
+
+TARGETS.append(
+    lambda: [
+        f"{FIELD_REPORTS}/summary.csv",
+        f"{FIELD_REPORTS}/summary.html",
+        f"{FIELD_REPORTS}/overview.png",
+    ]
+    + expand(f"{FIELD_REPORTS}/{{s}}/metrics.html", s=FIELD_SESSIONS)
+    + expand(f"{REPORTS}/gps_static/{{s}}/gps_static.html", s=GPS_STATIC_SESSIONS)
+)

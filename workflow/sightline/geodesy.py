@@ -71,7 +71,9 @@ def haversine_m(
     radius_m: float = EARTH_MEAN_RADIUS_M,
 ) -> NDArray[np.float64]:
     """Great-circle (haversine) distance on a sphere of radius ``radius_m``; metres."""
-    p1, l1, p2, l2 = (np.radians(np.asarray(a, float)) for a in (lat1_deg, lon1_deg, lat2_deg, lon2_deg))
+    p1, l1, p2, l2 = (
+        np.radians(np.asarray(a, float)) for a in (lat1_deg, lon1_deg, lat2_deg, lon2_deg)
+    )
     a = np.sin((p2 - p1) / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin((l2 - l1) / 2) ** 2
     return 2 * radius_m * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
 
@@ -80,7 +82,9 @@ def geodesic_m(
     lat1_deg: ArrayLike, lon1_deg: ArrayLike, lat2_deg: ArrayLike, lon2_deg: ArrayLike
 ) -> NDArray[np.float64]:
     """Ellipsoidal (WGS-84, Karney's algorithm via geographiclib) ground distance; metres."""
-    arrays = np.broadcast_arrays(*(np.asarray(a, float) for a in (lat1_deg, lon1_deg, lat2_deg, lon2_deg)))
+    arrays = np.broadcast_arrays(
+        *(np.asarray(a, float) for a in (lat1_deg, lon1_deg, lat2_deg, lon2_deg))
+    )
     flat = [a.ravel() for a in arrays]
     out = np.array(
         [
@@ -114,7 +118,10 @@ def azel_to_enu(az_deg: ArrayLike, el_deg: ArrayLike) -> NDArray[np.float64]:
 
 
 def enu_to_azel(v: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Azimuth (deg, clockwise from north, in [0, 360)) and elevation (deg) of ENU vectors (..., 3)."""
+    """Azimuth (deg, clockwise from north, in [0, 360)) and elevation (deg) of ENU vectors.
+
+    ``v`` has shape (..., 3); both outputs have shape (...).
+    """
     v = np.asarray(v, float)
     az = np.degrees(np.arctan2(v[..., 0], v[..., 1])) % 360.0
     el = np.degrees(np.arctan2(v[..., 2], np.hypot(v[..., 0], v[..., 1])))

@@ -35,7 +35,11 @@ def status_reason(status: int) -> str:
     """Human-readable reason for a status code (``"ok"`` when none)."""
     if status & PARALLEL:
         return "parallel or anti-parallel lines of sight: no intersection"
-    parts = [name for bit, name in ((BEHIND_A, "behind observer A"), (BEHIND_B, "behind observer B")) if status & bit]
+    parts = [
+        name
+        for bit, name in ((BEHIND_A, "behind observer A"), (BEHIND_B, "behind observer B"))
+        if status & bit
+    ]
     return ", ".join(parts) if parts else "ok"
 
 
@@ -85,7 +89,10 @@ def intersect_2d_law_of_sines(
     t1r, t2r = np.radians(t1), np.radians(t2)
     base = np.hypot(x2 - x1, y2 - y1)  # Eq. 2-2
     with np.errstate(invalid="ignore", divide="ignore"):
-        delta = np.arcsin(np.clip((y2 - y1) / base, -1.0, 1.0))  # Eq. 2-3
+        # Eq. 2-3, Delta = asin(dY / BASE), evaluated as atan2(dY, dX): identical for dX >= 0
+        # (guaranteed by the relabelling), but accurate when the baseline is near vertical
+        # (asin loses ~sqrt(eps) there) and defined when the observers coincide (BASE = 0).
+        delta = np.arctan2(y2 - y1, x2 - x1)
         theta_b0 = np.pi - t2r  # Eq. 2-1: B's line against the -x axis
         th_a = t1r - delta  # Eq. 2-4
         th_b = theta_b0 + delta  # Eq. 2-5
@@ -133,7 +140,11 @@ def intersect_2d_linear(
 def intersect_bearings_2d(
     p_a: ArrayLike, az_a_deg: ArrayLike, p_b: ArrayLike, az_b_deg: ArrayLike
 ) -> Intersection2D:
-    """2-D intersection of two compass bearings (ENU east/north in m, azimuth clockwise from north)."""
+    """2-D intersection of two compass bearings.
+
+    ``p_a``, ``p_b`` are ENU east/north positions (..., 2) in m; ``az_a_deg``, ``az_b_deg``
+    azimuths (...) in degrees clockwise from north. Ranges are in metres along each bearing.
+    """
     az_a, az_b = np.radians(np.asarray(az_a_deg, float)), np.radians(np.asarray(az_b_deg, float))
     u_a = np.stack([np.sin(az_a), np.cos(az_a)], axis=-1)
     u_b = np.stack([np.sin(az_b), np.cos(az_b)], axis=-1)
@@ -177,9 +188,15 @@ def intersect_ls(
     if single:
         a, n = a[None], n[None]
     if a.shape != n.shape or a.shape[-1] != 3 or a.shape[-2] < 2:
-        raise ValueError(f"points and directions must both be (E, K>=2, 3); got {a.shape} and {n.shape}")
+        raise ValueError(
+            f"points and directions must both be (E, K>=2, 3); got {a.shape} and {n.shape}"
+        )
     u = n / np.linalg.norm(n, axis=-1, keepdims=True)  # Eq. 2-17
-    w = np.ones(a.shape[:-1]) if weights is None else np.broadcast_to(np.asarray(weights, float), a.shape[:-1])
+    w = (
+        np.ones(a.shape[:-1])
+        if weights is None
+        else np.broadcast_to(np.asarray(weights, float), a.shape[:-1])
+    )
     m = u[..., :, None] * u[..., None, :] - np.eye(3)  # (E, K, 3, 3): u u^T - I
     r = np.einsum("ek,ekij->eij", w, m)  # Eq. 2-25
     q = np.einsum("ek,ekij,ekj->ei", w, m, a)  # Eq. 2-26

@@ -113,7 +113,9 @@ def to_ypr_deg(q: ArrayLike) -> NDArray[np.float64]:
     return np.stack([yaw, pitch, roll], axis=-1)
 
 
-def from_ypr_deg(yaw_deg: ArrayLike, pitch_deg: ArrayLike, roll_deg: ArrayLike) -> NDArray[np.float64]:
+def from_ypr_deg(
+    yaw_deg: ArrayLike, pitch_deg: ArrayLike, roll_deg: ArrayLike
+) -> NDArray[np.float64]:
     """Quaternions (device -> ENU) from yaw, pitch, roll (degrees), inverse of ``to_ypr_deg``.
 
     ``R = Rz(-yaw) @ Rx(pitch) @ Ry(roll)``: roll about the device y axis, then pitch about

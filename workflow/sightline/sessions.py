@@ -9,6 +9,7 @@ session.
 from __future__ import annotations
 
 import copy
+import datetime
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -93,10 +94,25 @@ def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
     return [_describe(e) for e in errors]
 
 
+def _plain(value: Any) -> Any:
+    """YAML dates (``date: 2018-08-20`` unquoted) as ISO strings, recursively."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, (datetime.date, datetime.datetime)):
+        return value.isoformat()
+    return value
+
+
 def read_yaml(path: Path) -> Any:
     """Parse a YAML file; a syntax error names the file, line and column."""
     try:
-        return yaml.safe_load(path.read_text())
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SessionError(f"{path}: cannot be read as UTF-8 text: {exc}") from exc
+    try:
+        return _plain(yaml.safe_load(text))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -118,9 +134,34 @@ def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> d
         else [("log", spec["log"])]
     )
     for key, rel in logs:
-        if not (folder / rel).is_file():
-            raise SessionError(f"{path}: key '{key}': log file {folder / rel} does not exist")
+        target = folder / rel
+        if not target.exists():
+            raise SessionError(f"{path}: key '{key}': log file {target} does not exist")
+        if target.is_dir() and spec_format(spec, key) not in (None, "csv"):
+            raise SessionError(
+                f"{path}: key '{key}': {target} is a folder; only the csv format has one file "
+                "per stream in a folder"
+            )
+    window = spec.get("window_s")
+    if window is not None and not window[0] < window[1]:
+        raise SessionError(
+            f"{path}: key 'window_s': expected [start, end] with start < end, got {window}"
+        )
+    for o, block in sorted(spec.get("observers", {}).items()):
+        axis = block.get("pointing_axis")
+        if axis is not None and not any(abs(a) > 0 for a in axis):
+            raise SessionError(
+                f"{path}: key 'observers.{o}.pointing_axis': expected a non-zero vector, got {axis}"
+            )
     return spec
+
+
+def spec_format(spec: Mapping[str, Any], log_key: str) -> str | None:
+    """The ``format:`` beside the ``log:`` named by ``log_key`` (``observers.A.log`` | ``log``)."""
+    if log_key == "log":
+        return spec.get("format")
+    observer = log_key.split(".")[1]
+    return spec["observers"][observer].get("format")
 
 
 def load_session(folder: Path, schema: Mapping[str, Any] | None = None) -> Session:
@@ -134,20 +175,40 @@ def load_session(folder: Path, schema: Mapping[str, Any] | None = None) -> Sessi
             error=f"{folder}: session id '{folder.name}' must use only letters, digits, _ and -",
         )
     try:
-        spec = validate_session_spec(path, read_yaml(path), schema or load_schema("session.schema.yaml"))
+        spec = validate_session_spec(
+            path, read_yaml(path), schema or load_schema("session.schema.yaml")
+        )
     except SessionError as exc:
         return Session(folder.name, folder, error=str(exc))
     return Session(folder.name, folder, spec=spec)
 
 
-def discover_sessions(raw_dir: str | Path) -> dict[str, Session]:
-    """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted."""
+def discover_sessions(
+    raw_dir: str | Path,
+    config: Mapping[str, Any] | None = None,
+    config_schema: Mapping[str, Any] | None = None,
+) -> dict[str, Session]:
+    """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted.
+
+    With ``config`` and ``config_schema``, a session whose ``params:`` override makes the
+    config invalid is returned with that error too (so that it fails alone, like a malformed
+    ``session.yaml``, instead of stopping the DAG when its parameters are first needed).
+    """
     raw_dir = Path(raw_dir)
     if not raw_dir.is_dir():
         return {}
     schema = load_schema("session.schema.yaml")
     found = sorted(p.parent for p in raw_dir.glob("*/session.yaml"))
-    return {folder.name: load_session(folder, schema) for folder in found}
+    sessions = {folder.name: load_session(folder, schema) for folder in found}
+    if config is not None and config_schema is not None:
+        for sid, session in sessions.items():
+            if not session.ok:
+                continue
+            try:
+                session_config(config, session, config_schema)
+            except ConfigError as exc:
+                sessions[sid] = Session(session.id, session.folder, session.spec, str(exc))
+    return sessions
 
 
 def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:

@@ -1,0 +1,77 @@
+"""Time every Chapter 5 Monte Carlo study at the configured (full) size.
+
+Usage::
+
+    .venv/bin/python scripts/bench_studies.py [--config config/config.yaml] [--iterations N]
+
+Prints the compile time of the numba kernels (once per machine; cached afterwards), the wall
+time of each study's engine (simulation and statistics, no figures) and the total, which the
+project requires to stay under 60 s on 2 cores at 25,000 iterations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+from sightline.studies import efficiency, kernels, mc2d, mc3d
+
+STUDIES = {
+    "mc2d_static (5.1.1)": ("mc2d_static", mc2d.mc2d_static),
+    "mc2d_distance (5.1.2)": ("mc2d_distance", mc2d.mc2d_distance),
+    "angle_sweep_2d (5.1.3)": ("angle_sweep_2d", mc2d.angle_sweep_2d),
+    "mc3d_static (5.2.1)": ("mc3d_static", mc3d.mc3d_static),
+    "mc3d_noise_sweep (5.2.2)": ("mc3d_noise_sweep", mc3d.mc3d_noise_sweep),
+    "mc3d_moving (5.2.3)": ("mc3d_moving", mc3d.mc3d_moving),
+    "efficiency (CRLB)": ("efficiency", efficiency.efficiency),
+}
+
+
+def warm_up() -> float:
+    """Compile (or load from cache) the numba kernels; returns the seconds it took."""
+    t0 = time.perf_counter()
+    z = np.random.default_rng(0).standard_normal((16, 10))
+    pose = np.array([[0.0, 0.0, 0.0, 45.0, 0.0]])
+    sig = np.array([[1.0, 1.0, 1.0, 1.0, 1.0]])
+    kernels.run_pair3d(pose, pose + [100, 0, 0, -90, 0], sig, sig, z, np.array([[50.0, 50.0, 0.0]]))
+    kernels.run_pair2d(
+        np.array([[0.0, 0.0]]),
+        np.array([45.0]),
+        np.array([[100.0, 0.0]]),
+        np.array([-45.0]),
+        np.array([1.0]),
+        np.array([1.0]),
+        z[:, :6],
+        np.array([50.0, 50.0]),
+    )
+    return time.perf_counter() - t0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="config/config.yaml", type=Path)
+    ap.add_argument(
+        "--iterations", type=int, default=None, help="override every study's iterations"
+    )
+    args = ap.parse_args()
+    studies = yaml.safe_load(args.config.read_text())["studies"]
+    print(f"numba kernels ready in {warm_up():.2f} s (compile or cache load; not counted)")
+    total = 0.0
+    for label, (key, fn) in STUDIES.items():
+        params = dict(studies[key])
+        if args.iterations:
+            params["iterations"] = args.iterations
+        t0 = time.perf_counter()
+        fn(params)
+        dt = time.perf_counter() - t0
+        total += dt
+        print(f"{label:28s} {params['iterations']:>7d} iterations  {dt:7.2f} s")
+    print(f"{'total':28s} {'':>18s}  {total:7.2f} s  (budget 60 s on 2 cores)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

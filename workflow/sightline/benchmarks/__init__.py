@@ -1,0 +1,1 @@
+"""Benchmarks of the fusion methods against public data with ground truth."""

@@ -1,0 +1,182 @@
+"""Pairing stage: which epochs of the observers describe the same moment.
+
+``pairing: elapsed`` aligns logs by the time since each log's start (observers recorded one
+after the other with one phone, as in the report's field tests); ``pairing: clock`` aligns them
+on a shared clock (simultaneous recordings). Either way a log's ``clock_offset_s`` is added to
+its times, and ``window_s`` restricts every log to a span of seconds from its start.
+
+With N >= 2 observers every pair is formed and, for N >= 3, one joint set of all N. For each
+set the epochs of its first observer (the reference) inside the window are matched to the
+nearest epoch of each other observer; a match farther than ``tolerance_s`` leaves the epoch
+unpaired, and the reason is counted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+import polars as pl
+from numpy.typing import NDArray
+
+PAIRING_MODES = ("elapsed", "clock")
+
+PAIRS_SCHEMA = {
+    "set_id": pl.String,
+    "epoch": pl.Int64,
+    "n_obs": pl.Int64,
+    "t_pair_s": pl.Float64,
+    "dt_max_s": pl.Float64,
+    "observers": pl.List(pl.String),
+    "pose_row": pl.List(pl.Int64),
+    "t_obs_s": pl.List(pl.Float64),
+}
+
+
+def observer_sets(observers: Sequence[str]) -> list[tuple[str, ...]]:
+    """Every pair of observers, then the joint set of all when there are three or more.
+
+    Observers keep the given order inside each set; the first of a set is its reference.
+    """
+    obs = list(observers)
+    sets = [tuple(p) for p in combinations(obs, 2)]
+    if len(obs) >= 3:
+        sets.append(tuple(obs))
+    return sets
+
+
+def set_id(observers: Sequence[str]) -> str:
+    """Identifier of an observer set, e.g. ``"A+B"``."""
+    return "+".join(observers)
+
+
+def _nearest(sorted_t: NDArray, t: NDArray) -> tuple[NDArray, NDArray]:
+    """Index into ``sorted_t`` of the nearest element to each ``t`` and the absolute gap."""
+    if len(sorted_t) == 0:
+        return np.zeros(len(t), dtype=np.int64), np.full(len(t), np.inf)
+    j = np.clip(np.searchsorted(sorted_t, t), 1, max(len(sorted_t) - 1, 1))
+    if len(sorted_t) == 1:
+        return np.zeros(len(t), dtype=np.int64), np.abs(t - sorted_t[0])
+    left, right = sorted_t[j - 1], sorted_t[j]
+    use_left = np.abs(t - left) <= np.abs(right - t)
+    idx = np.where(use_left, j - 1, j)
+    return idx.astype(np.int64), np.abs(sorted_t[idx] - t)
+
+
+def pair_epochs(
+    t_s: Mapping[str, NDArray[np.float64]],
+    shift_s: Mapping[str, float],
+    tolerance_s: float,
+    window_s: Sequence[float] | None = None,
+) -> tuple[pl.DataFrame, dict[str, Any]]:
+    """Pair the observers' pose epochs.
+
+    Parameters
+    ----------
+    t_s : mapping observer -> ndarray, shape (M_o,)
+        Each observer's pose times, s from its log's start (row order of its pose file).
+    shift_s : mapping observer -> float
+        Added to the observer's times to put them on the pairing time line (elapsed: the
+        ``clock_offset_s``; clock: the log start on the shared clock plus ``clock_offset_s``).
+    tolerance_s : float
+        Largest accepted gap between matched epochs, s.
+    window_s : (start, end), optional
+        Only epochs with ``start <= t_s <= end`` (each log's own time) take part.
+
+    Returns
+    -------
+    pairs : polars.DataFrame
+        One row per paired epoch and observer set (``PAIRS_SCHEMA``), sorted by set, epoch.
+    report : dict
+        Per observer: epochs, epochs in the window; per set: reference epochs, paired, and the
+        reasons the others were not paired.
+    """
+    observers = list(t_s)
+    report: dict[str, Any] = {"tolerance_s": tolerance_s, "window_s": window_s, "observers": {}}
+    in_win: dict[str, NDArray[np.bool_]] = {}
+    line: dict[str, NDArray[np.float64]] = {}
+    for o in observers:
+        t = np.asarray(t_s[o], dtype=float)
+        mask = np.isfinite(t)
+        if window_s is not None:
+            mask &= (t >= window_s[0]) & (t <= window_s[1])
+        in_win[o] = mask
+        line[o] = t + float(shift_s.get(o, 0.0))
+        report["observers"][o] = {
+            "epochs": int(len(t)),
+            "in_window": int(mask.sum()),
+            "outside_window": int(len(t) - mask.sum()),
+            "shift_s": float(shift_s.get(o, 0.0)),
+        }
+    rows: list[pl.DataFrame] = []
+    report["sets"] = {}
+    for obs_set in observer_sets(observers):
+        ref, others = obs_set[0], obs_set[1:]
+        ref_rows = np.flatnonzero(in_win[ref])
+        t_ref = line[ref][ref_rows]
+        ok = np.ones(len(ref_rows), dtype=bool)
+        matched = {ref: ref_rows}
+        dt_max = np.zeros(len(ref_rows))
+        reasons: dict[str, int] = {}
+        for o in others:
+            cand = np.flatnonzero(in_win[o])
+            order = np.argsort(line[o][cand], kind="stable")
+            cand = cand[order]
+            idx, gap = _nearest(line[o][cand], t_ref)
+            hit = gap <= tolerance_s
+            reasons[f"no epoch of {o} within {tolerance_s:g} s"] = int((ok & ~hit).sum())
+            ok &= hit
+            matched[o] = cand[idx] if len(cand) else np.zeros(len(ref_rows), dtype=np.int64)
+            dt_max = np.maximum(dt_max, np.where(hit, gap, 0.0))
+        n_pair = int(ok.sum())
+        sid = set_id(obs_set)
+        report["sets"][sid] = {
+            "observers": list(obs_set),
+            "reference": ref,
+            "reference_epochs_in_window": int(len(ref_rows)),
+            "paired": n_pair,
+            "not_paired": {k: v for k, v in reasons.items() if v},
+        }
+        if n_pair == 0:
+            continue
+        pose_rows = np.column_stack([matched[o][ok] for o in obs_set])
+        t_obs = np.column_stack([np.asarray(t_s[o], float)[matched[o][ok]] for o in obs_set])
+        rows.append(
+            pl.DataFrame(
+                {
+                    "set_id": [sid] * n_pair,
+                    "epoch": np.arange(n_pair, dtype=np.int64),
+                    "n_obs": np.full(n_pair, len(obs_set), dtype=np.int64),
+                    "t_pair_s": t_ref[ok],
+                    "dt_max_s": dt_max[ok],
+                    "observers": [list(obs_set)] * n_pair,
+                    "pose_row": pose_rows.tolist(),
+                    "t_obs_s": t_obs.tolist(),
+                },
+                schema=PAIRS_SCHEMA,
+            )
+        )
+    pairs = pl.concat(rows) if rows else pl.DataFrame(schema=PAIRS_SCHEMA)
+    return pairs, report
+
+
+def clock_shift_s(
+    mode: str, clock_offset_s: float, log_start_clock_s: float | None, observer: str
+) -> float:
+    """Shift that puts an observer's ``t_s`` on the pairing time line.
+
+    ``elapsed``: ``clock_offset_s``; ``clock``: the log's start on its own clock (s) plus
+    ``clock_offset_s``. Raises ``ValueError`` when the clock mode lacks the log's start.
+    """
+    if mode not in PAIRING_MODES:
+        raise ValueError(f"pairing: expected one of {PAIRING_MODES}, got {mode!r}")
+    if mode == "elapsed":
+        return float(clock_offset_s)
+    if log_start_clock_s is None or not np.isfinite(log_start_clock_s):
+        raise ValueError(
+            f"pairing: clock needs the start time of observer {observer}'s log on its clock, "
+            "which its validated streams do not give"
+        )
+    return float(log_start_clock_s) + float(clock_offset_s)

@@ -1,0 +1,229 @@
+"""Field-test figures: per-session scenes like the report's Figures 6-6/6-8, an overview of all
+sessions, and the GPS-on-a-marker scatter of Figures 6-2/6-3.
+
+Every figure is drawn on a local ENU grid in metres (east right, north up, equal scale) about
+the target when it is known, else about the session origin.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.patches import Ellipse
+from numpy.typing import NDArray
+
+from sightline.report.figures import new_figure, save_figure
+
+#: Observer colours in the report's order (A red, B green, then others).
+OBSERVER_COLOURS = ("tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
+METHOD_COLOURS = {"2d": "tab:blue", "ls3d": "tab:cyan", "ls3d_weighted": "tab:olive"}
+
+
+def ellipse_scale(confidence: float) -> float:
+    """Factor from 1-sigma semi-axes to the ``confidence`` ellipse of a 2-D Gaussian."""
+    return math.sqrt(-2.0 * math.log(1.0 - confidence))
+
+
+def _ellipse_patch(
+    centre: Sequence[float], a: float, b: float, azimuth_deg: float, k: float, colour: str
+) -> Ellipse | None:
+    if not all(np.isfinite([a, b, azimuth_deg])):
+        return None
+    # matplotlib's angle is counter-clockwise from +x (east); azimuth is clockwise from north
+    return Ellipse(
+        tuple(centre),
+        width=2 * k * a,
+        height=2 * k * b,
+        angle=90.0 - azimuth_deg,
+        fill=False,
+        edgecolor=colour,
+        linewidth=1.5,
+    )
+
+
+def _marker_truth(ax, xy: Sequence[float] | None) -> None:
+    if xy is not None:
+        ax.plot(
+            *xy, marker="*", ms=16, color="gold", mec="black", ls="none", label="truth", zorder=5
+        )
+
+
+def session_figure(
+    path: str | Path,
+    title: str,
+    observers: Mapping[str, NDArray[np.float64]],
+    clouds: Mapping[str, NDArray[np.float64]],
+    stats: Mapping[str, Mapping[str, float]],
+    truth_en: Sequence[float] | None,
+    confidence: float,
+    primary: str = "2d",
+) -> Path:
+    """Scene and zoom of one field test.
+
+    Parameters
+    ----------
+    path : path
+        PNG to write.
+    title : str
+        Figure title.
+    observers : mapping observer -> ndarray (M, 2)
+        GPS fixes (east, north), m, in the analysis window.
+    clouds : mapping method -> ndarray (E, 2)
+        Included intersections (east, north), m, GPS positions.
+    stats : mapping method -> {mean_e_m, mean_n_m, ellipse_a_m, ellipse_b_m,
+            ellipse_azimuth_deg, abs_error_m}
+        Observed statistics per method.
+    truth_en : (east, north), optional
+        The target, m.
+    confidence : float
+        Probability of the drawn ellipses.
+    primary : str
+        Method shown in the scene panel (the report's field method by default).
+    """
+    fig, (ax0, ax1) = new_figure(12.0, 5.6, ncols=2, layout="constrained")
+    k = ellipse_scale(confidence)
+    main = primary if primary in clouds else next(iter(clouds), None)
+    for i, (o, xy) in enumerate(sorted(observers.items())):
+        c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
+        if len(xy):
+            ax0.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=4, label=f"observer {o} GPS")
+            if main is not None and main in stats:
+                m = stats[main]
+                mx, my = xy[:, 0].mean(), xy[:, 1].mean()
+                ax0.plot([mx, m["mean_e_m"]], [my, m["mean_n_m"]], "-", color=c, lw=0.8, alpha=0.6)
+    if main is not None:
+        xy = clouds[main]
+        ax0.plot(
+            xy[:, 0],
+            xy[:, 1],
+            ".",
+            color="tab:blue",
+            ms=2,
+            alpha=0.5,
+            label=f"{main} intersections",
+        )
+        m = stats[main]
+        ax0.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec="black", ms=8, label="mean")
+    _marker_truth(ax0, truth_en)
+    ax0.set_title("scene")
+    for method, xy in clouds.items():
+        c = METHOD_COLOURS.get(method, "tab:gray")
+        ax1.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=2, alpha=0.4, label=method)
+        m = stats[method]
+        ax1.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec=c, ms=8, mew=2)
+        patch = _ellipse_patch(
+            (m["mean_e_m"], m["mean_n_m"]),
+            m["ellipse_a_m"],
+            m["ellipse_b_m"],
+            m["ellipse_azimuth_deg"],
+            k,
+            c,
+        )
+        if patch is not None:
+            ax1.add_patch(patch)
+        pred = m.get("pred_cov_en_m2")
+        if method == main and pred is not None and np.all(np.isfinite(pred)):
+            w, v = np.linalg.eigh(np.asarray(pred, float))
+            a_p, b_p = np.sqrt(np.clip(w[::-1], 0.0, None))
+            az_p = float(np.degrees(np.arctan2(v[0, 1], v[1, 1])) % 180.0)
+            pp = _ellipse_patch((m["mean_e_m"], m["mean_n_m"]), a_p, b_p, az_p, k, c)
+            if pp is not None:
+                pp.set_linestyle("--")
+                pp.set_label(f"{method} predicted (covariance)")
+                ax1.add_patch(pp)
+    _marker_truth(ax1, truth_en)
+    ax1.set_title(
+        f"intersections: {confidence:.0%} ellipses, observed (solid), predicted (dashed)",
+        fontsize=10,
+    )
+    for ax in (ax0, ax1):
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("east (m)")
+        ax.set_ylabel("north (m)")
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle(title)
+    return save_figure(fig, path)
+
+
+def overview_figure(path: str | Path, sessions: Sequence[Mapping[str, Any]]) -> Path:
+    """Map-like overview: one panel per session, same scale, ENU about each target.
+
+    Each entry: ``session``, ``observers`` {o: (east, north)} mean GPS positions,
+    ``mean`` (east, north) of the 2-D intersections, ``truth`` (east, north) or None,
+    ``abs_error_m``.
+    """
+    n = max(len(sessions), 1)
+    ncols = min(3, n)
+    nrows = math.ceil(n / ncols)
+    fig, axes = new_figure(
+        4.2 * ncols, 4.0 * nrows, nrows=nrows, ncols=ncols, squeeze=False, layout="constrained"
+    )
+    extent = 5.0
+    for s in sessions:
+        pts = [np.asarray(v) for v in s["observers"].values()]
+        pts += [np.asarray(s["mean"])] if s.get("mean") is not None else []
+        for p in pts:
+            if np.all(np.isfinite(p)):
+                extent = max(extent, float(np.max(np.abs(p))) * 1.15)
+    for ax, s in zip(axes.ravel(), sessions, strict=False):
+        mean = s.get("mean")
+        for i, (o, xy) in enumerate(sorted(s["observers"].items())):
+            c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
+            ax.plot(*xy, "o", color=c, ms=7)
+            ax.annotate(o, xy, textcoords="offset points", xytext=(4, 4), fontsize=8)
+            if mean is not None and np.all(np.isfinite(mean)):
+                ax.plot([xy[0], mean[0]], [xy[1], mean[1]], "-", color=c, lw=0.8)
+        if mean is not None and np.all(np.isfinite(mean)):
+            ax.plot(*mean, "o", color="white", mec="black", ms=7)
+        _marker_truth(ax, s.get("truth"))
+        err = s.get("abs_error_m")
+        sub = f"error {err:.1f} m" if err is not None and np.isfinite(err) else "no truth"
+        ax.set_title(f"{s['session']}\n{sub}", fontsize=9)
+        ax.set_xlim(-extent, extent)
+        ax.set_ylim(-extent, extent)
+        ax.set_aspect("equal")
+        ax.grid(True, lw=0.3)
+        ax.tick_params(labelsize=7)
+    for ax in axes.ravel()[len(sessions) :]:
+        ax.set_visible(False)
+    fig.supxlabel("east of the target (m)")
+    fig.supylabel("north of the target (m)")
+    fig.suptitle("Field tests: observers (mean GPS), mean 2-D intersection (white), truth (star)")
+    return save_figure(fig, path)
+
+
+def gps_static_figure(
+    path: str | Path,
+    title: str,
+    fixes_en: NDArray[np.float64],
+    stats: Mapping[str, float],
+    confidence: float,
+) -> Path:
+    """GPS fixes on a surveyed marker (Figures 6-2/6-3): ENU about the marker, metres."""
+    fig, ax = new_figure(6.0, 5.6)
+    ax.plot(fixes_en[:, 0], fixes_en[:, 1], ".", color="tab:blue", ms=5, label="GPS fixes")
+    m = (stats.get("offset_e_m", np.nan), stats.get("offset_n_m", np.nan))
+    ax.plot(*m, "o", color="white", mec="black", ms=8, label="mean fix")
+    patch = _ellipse_patch(
+        m,
+        stats.get("ellipse_a_m", np.nan),
+        stats.get("ellipse_b_m", np.nan),
+        stats.get("ellipse_azimuth_deg", np.nan),
+        ellipse_scale(confidence),
+        "tab:blue",
+    )
+    if patch is not None:
+        ax.add_patch(patch)
+    _marker_truth(ax, (0.0, 0.0))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east of the marker (m)")
+    ax.set_ylabel("north of the marker (m)")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    return save_figure(fig, path)

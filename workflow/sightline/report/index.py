@@ -1,0 +1,244 @@
+"""The static index page ``reports/index.html``: every report file under ``reports/``, grouped.
+
+The page is plain HTML with relative links (opens offline, no scripts, no external resources).
+Files are grouped by their top-level folder under ``reports/`` in a fixed order (validation,
+simulations, field_tests, sessions, calibration, benchmarks, paper_comparison, then any other
+folder alphabetically); top-level files join the group their name starts with (e.g.
+``paper_comparison.html``) or "other". Within a group, files sharing a folder and a stem
+(``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as thumbnails. The listing is
+sorted, so the same files give the same bytes.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+from urllib.parse import quote
+
+from sightline import __version__
+
+GROUP_ORDER = (
+    "validation",
+    "simulations",
+    "field_tests",
+    "sessions",
+    "calibration",
+    "benchmarks",
+    "paper_comparison",
+)
+GROUP_TITLES = {
+    "validation": "Validation of the geometry (zero-error models)",
+    "simulations": "Simulations (Monte Carlo, covariance mapping)",
+    "field_tests": "Field tests",
+    "sessions": "Sessions (log validation)",
+    "calibration": "Calibration",
+    "benchmarks": "Benchmarks",
+    "paper_comparison": "Comparison with the reference report",
+    "other": "Other reports",
+}
+#: File kinds in the order their links are shown.
+KIND_ORDER = (".html", ".csv", ".png", ".svg", ".pdf", ".json", ".txt", ".md")
+IMAGE_SUFFIXES = (".png", ".svg")
+_TITLE = re.compile(r"<title>(.*?)</title>", re.IGNORECASE | re.DOTALL)
+
+PAGE = """<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{title}</title>
+<style>
+body{{font-family:system-ui,sans-serif;margin:2em;max-width:90em;color:#222}}
+h2{{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.6em}}
+h3{{margin-bottom:.3em;color:#444}}
+ul.reports{{list-style:none;padding-left:0}}
+ul.reports li{{margin:.35em 0}}
+span.kind a{{font-size:85%;margin-left:.6em}}
+code{{color:#555}}
+div.thumbs{{display:flex;flex-wrap:wrap;gap:1em;margin:.5em 0 1em}}
+div.thumbs figure{{margin:0;max-width:24em}}
+div.thumbs img{{max-width:24em;max-height:18em;border:1px solid #ddd}}
+div.thumbs figcaption{{font-size:80%;color:#555}}
+p.note{{color:#444;max-width:60em}}
+</style></head>
+<body>
+{body}
+</body></html>
+"""
+
+
+@dataclass
+class Entry:
+    """Files of one report: same folder, same stem, one per kind (suffix)."""
+
+    folder: str  # relative to reports/, POSIX, "" for top level
+    stem: str
+    files: dict[str, str] = field(default_factory=dict)  # suffix -> path relative to reports/
+    title: str | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.folder}/{self.stem}" if self.folder else self.stem
+
+
+def _group_of(rel: PurePosixPath) -> str:
+    if len(rel.parts) > 1:
+        return rel.parts[0]
+    for name in GROUP_ORDER:
+        if rel.name.startswith(name):
+            return name
+    return "other"
+
+
+def _html_title(path: Path) -> str | None:
+    try:
+        head = path.read_text(errors="replace")[:4000]
+    except OSError:
+        return None
+    m = _TITLE.search(head)
+    title = " ".join(html.unescape(m.group(1)).split()) if m else ""
+    return title or None
+
+
+def collect_reports(
+    reports_dir: str | Path, exclude: Iterable[str | Path] = ()
+) -> dict[str, list[Entry]]:
+    """Report files under ``reports_dir``, grouped and sorted.
+
+    Parameters
+    ----------
+    reports_dir : path
+        The reports folder.
+    exclude : iterable of path
+        Files to leave out (the index page itself), absolute or relative to the working dir.
+
+    Returns
+    -------
+    dict
+        ``{group: [Entry, ...]}`` with groups in display order and entries sorted by label.
+        Hidden files and folders (``.name``) are skipped.
+    """
+    root = Path(reports_dir)
+    skip = {Path(p).resolve() for p in exclude}
+    entries: dict[tuple[str, str, str], Entry] = {}
+    if root.is_dir():
+        for path in sorted(root.rglob("*")):
+            rel = PurePosixPath(path.relative_to(root).as_posix())
+            if not path.is_file() or path.resolve() in skip:
+                continue
+            if any(part.startswith(".") for part in rel.parts):
+                continue
+            group = _group_of(rel)
+            folder = str(rel.parent) if str(rel.parent) != "." else ""
+            key = (group, folder, rel.stem)
+            entry = entries.setdefault(key, Entry(folder, rel.stem))
+            entry.files[path.suffix.lower()] = str(rel)
+            if path.suffix.lower() == ".html":
+                entry.title = _html_title(path)
+    groups: dict[str, list[Entry]] = {}
+    present = {k[0] for k in entries}
+    order = [g for g in GROUP_ORDER if g in present]
+    order += sorted(g for g in present if g not in GROUP_ORDER and g != "other")
+    order += ["other"] if "other" in present else []
+    for g in order:
+        groups[g] = sorted((e for k, e in entries.items() if k[0] == g), key=lambda e: e.label)
+    return groups
+
+
+def _href(rel: str) -> str:
+    return quote(rel, safe="/")
+
+
+def _kind_key(suffix: str) -> tuple[int, str]:
+    return (KIND_ORDER.index(suffix) if suffix in KIND_ORDER else len(KIND_ORDER), suffix)
+
+
+def _render_entries(entries: list[Entry]) -> list[str]:
+    out: list[str] = []
+    listed = [e for e in entries if any(s not in IMAGE_SUFFIXES for s in e.files)]
+    images = [(e, s) for e in entries for s in e.files if s in IMAGE_SUFFIXES]
+    if listed:
+        out.append('<ul class="reports">')
+        for e in listed:
+            kinds = sorted((s for s in e.files if s not in IMAGE_SUFFIXES), key=_kind_key)
+            main = e.files[kinds[0]]
+            name = html.escape(e.title or e.stem)
+            links = " ".join(
+                f'<a href="{_href(e.files[s])}">{html.escape(s.lstrip(".").upper())}</a>'
+                for s in kinds
+            )
+            out.append(
+                f'<li><a href="{_href(main)}">{name}</a> <code>{html.escape(e.label)}</code>'
+                f'<span class="kind">{links}</span></li>'
+            )
+        out.append("</ul>")
+    if images:
+        out.append('<div class="thumbs">')
+        for e, s in sorted(images, key=lambda es: es[0].files[es[1]]):
+            rel = e.files[s]
+            out.append(
+                f'<figure><a href="{_href(rel)}"><img src="{_href(rel)}" '
+                f'alt="{html.escape(rel)}" loading="lazy"></a>'
+                f"<figcaption>{html.escape(rel)}</figcaption></figure>"
+            )
+        out.append("</div>")
+    return out
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
+def render_index(
+    groups: Mapping[str, list[Entry]],
+    failed_sessions: Mapping[str, str] | None = None,
+    title: str = "Sightline reports",
+) -> str:
+    """The index page's HTML text (deterministic for the same groups and failures)."""
+    n_files = sum(len(e.files) for entries in groups.values() for e in entries)
+    body = [
+        f"<h1>{html.escape(title)}</h1>",
+        f'<p class="note">Every report the pipeline made under <code>reports/</code>: '
+        f"{_plural(n_files, 'file')} in {_plural(len(groups), 'group')}. Tables are HTML "
+        f"pages with a CSV twin "
+        f"(machine-readable); figures are PNG. Built by sightline {html.escape(__version__)}.</p>",
+    ]
+    if failed_sessions:
+        body.append("<h2>Sessions that could not be used</h2><ul>")
+        body += [
+            f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
+            for sid, msg in sorted(failed_sessions.items())
+        ]
+        body.append("</ul>")
+    if not groups:
+        body.append('<p class="note">No reports yet.</p>')
+    for group, entries in groups.items():
+        body.append(
+            f'<h2 id="{html.escape(group)}">{html.escape(GROUP_TITLES.get(group, group))}</h2>'
+        )
+        by_folder: dict[str, list[Entry]] = {}
+        for e in entries:
+            by_folder.setdefault(e.folder, []).append(e)
+        for folder in sorted(by_folder):
+            depth = len(PurePosixPath(folder).parts) if folder else 0
+            if depth > 1:  # a sub-folder of the group (e.g. sessions/<id>)
+                body.append(f"<h3>{html.escape(folder)}</h3>")
+            body += _render_entries(by_folder[folder])
+    return PAGE.format(title=html.escape(title), body="\n".join(body))
+
+
+def write_index(
+    reports_dir: str | Path,
+    out_path: str | Path,
+    failed_sessions: Mapping[str, str] | None = None,
+) -> Path:
+    """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
+
+    Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself.
+    """
+    out_path = Path(out_path)
+    if out_path.parent.resolve() != Path(reports_dir).resolve():
+        raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
+    groups = collect_reports(reports_dir, exclude=[out_path])
+    out_path.parent.mkdir(parents=True, exist_ok=True)
+    out_path.write_text(render_index(groups, failed_sessions))
+    return out_path
