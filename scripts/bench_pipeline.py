@@ -34,7 +34,16 @@ from pathlib import Path
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-COPY_ITEMS = ("Snakefile", "config", "workflow", "data", "raw", "pyproject.toml", "Makefile")
+COPY_ITEMS = (
+    "Snakefile",
+    "config",
+    "profiles",
+    "workflow",
+    "data",
+    "raw",
+    "pyproject.toml",
+    "Makefile",
+)
 #: Rules that must not re-run after a fusion parameter changes (they are upstream of fuse).
 UPSTREAM_OF_FUSE = re.compile(r"^(check_session|ingest|validate|calibrate\w*)$")
 FUSION_SECTIONS = ("ekf", "fusion", "fuse")

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+
 from sightline.studies import efficiency, kernels, mc2d, mc3d
 
 STUDIES = {

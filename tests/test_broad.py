@@ -36,10 +36,14 @@ def test_metric_separates_heading_and_inclination():
     assert orientation_errors(q, q, move)["total_rmse_deg"] < 1e-5  # acos near 1: ~1e-6 deg
     heading = multiply(from_rotvec([0.0, 0.0, math.radians(10.0)]), q)  # about ENU up
     e = orientation_errors(heading, q, move)
-    assert math.isclose(e["heading_rmse_deg"], 10.0, rel_tol=1e-9) and e["inclination_rmse_deg"] < 1e-5
+    assert (
+        math.isclose(e["heading_rmse_deg"], 10.0, rel_tol=1e-9) and e["inclination_rmse_deg"] < 1e-5
+    )
     tilt = multiply(from_rotvec([math.radians(5.0), 0.0, 0.0]), q)  # about ENU east
     e = orientation_errors(tilt, q, move)
-    assert math.isclose(e["inclination_rmse_deg"], 5.0, rel_tol=1e-9) and e["heading_rmse_deg"] < 1e-5
+    assert (
+        math.isclose(e["inclination_rmse_deg"], 5.0, rel_tol=1e-9) and e["heading_rmse_deg"] < 1e-5
+    )
     truth = q.copy()
     truth[:50] = np.nan  # lost by the motion capture: not scored
     move[50:100] = False  # not movement: not scored
@@ -59,8 +63,12 @@ def _short_trial(path, tmp_path, start_s=25.0, stop_s=75.0):
     savemat(
         out,
         {
-            "imu_gyr": tr.gyr[sel], "imu_acc": tr.acc[sel], "imu_mag": tr.mag[sel],
-            "opt_quat": tr.q_true[sel], "movement": tr.movement[sel], "sampling_rate": tr.fs_hz,
+            "imu_gyr": tr.gyr[sel],
+            "imu_acc": tr.acc[sel],
+            "imu_mag": tr.mag[sel],
+            "opt_quat": tr.q_true[sel],
+            "movement": tr.movement[sel],
+            "sampling_rate": tr.fs_hz,
         },
     )
     return out
@@ -75,13 +83,24 @@ def test_smoother_is_accurate_on_a_real_trial_slice(trial_paths, tmp_path, confi
 
 def test_benchmark_report_files(trial_paths, tmp_path, config):
     short = _short_trial(trial_paths[0], tmp_path, 30.0, 55.0)
-    bench = {**config["benchmarks"], "peers": {"vqf_offline": True, "vqf_online": False, "imufusion": False}}
+    bench = {
+        **config["benchmarks"],
+        "peers": {"vqf_offline": True, "vqf_online": False, "imufusion": False},
+    }
     out = SimpleNamespace(
-        csv=str(tmp_path / "broad.csv"), html=str(tmp_path / "broad.html"), png=str(tmp_path / "broad.png")
+        csv=str(tmp_path / "broad.csv"),
+        html=str(tmp_path / "broad.html"),
+        png=str(tmp_path / "broad.png"),
     )
-    params = SimpleNamespace(benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"])
+    params = SimpleNamespace(
+        benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"]
+    )
     broad_adapter.run(
-        SimpleNamespace(trials=[str(short)]), out, params, SimpleNamespace(), [str(tmp_path / "broad.log")]
+        SimpleNamespace(trials=[str(short)]),
+        out,
+        params,
+        SimpleNamespace(),
+        [str(tmp_path / "broad.log")],
     )
     df = pl.read_csv(out.csv)
     assert df.columns == broad_adapter.COLUMNS

@@ -44,7 +44,9 @@ def test_nan_fill_uses_the_last_valid_value():
     x = np.array([[np.nan, 1.0], [2.0, np.nan], [np.nan, np.nan], [5.0, 4.0], [np.nan, 7.0]])
     filled, n = fill_nan_last_valid(x)
     assert n == 5
-    np.testing.assert_array_equal(filled[:, 0], [2.0, 2.0, 2.0, 5.0, 5.0])  # leading NaN: first valid
+    np.testing.assert_array_equal(
+        filled[:, 0], [2.0, 2.0, 2.0, 5.0, 5.0]
+    )  # leading NaN: first valid
     np.testing.assert_array_equal(filled[:, 1], [1.0, 1.0, 1.0, 4.0, 7.0])
 
 
@@ -92,7 +94,9 @@ def test_ellipsoid_fit_recovers_a_known_hard_and_soft_iron_distortion():
     measured = true @ soft.T + hard + rng.normal(scale=0.2, size=true.shape)
     fit = fit_ellipsoid(measured)
     np.testing.assert_allclose(fit.center, hard, atol=0.05)
-    np.testing.assert_allclose(np.sort(fit.radii), np.sort(50.0 * np.linalg.eigvalsh(soft)), rtol=2e-3)
+    np.testing.assert_allclose(
+        np.sort(fit.radii), np.sort(50.0 * np.linalg.eigvalsh(soft)), rtol=2e-3
+    )
     cal = magnetometer_calibration(measured)
     corrected = apply_mag_calibration(measured, cal["offset_uT"], cal["matrix"])
     norms = np.linalg.norm(corrected, axis=1)
@@ -144,7 +148,9 @@ def test_calibrate_streams_grid_calibrations_and_no_gyroscope():
     cols, applied = calibrate_streams((t_acc, acc), gyr, (t_mag, mag), PARAMS, mag_cal, gyro_cal)
     dt = np.diff(cols["t_s"])
     assert np.allclose(dt, dt[0]) and cols["t_s"][0] >= 0.05 and cols["t_s"][-1] <= t_mag[-1]
-    np.testing.assert_allclose(cols["mag"], np.tile([0.0, 20.0, -40.0], (len(cols["t_s"]), 1)), atol=1e-6)
+    np.testing.assert_allclose(
+        cols["mag"], np.tile([0.0, 20.0, -40.0], (len(cols["t_s"]), 1)), atol=1e-6
+    )
     np.testing.assert_allclose(cols["gyr"], 0.0, atol=1e-9)
     assert applied["nan_filled"]["acc"] == 1 and applied["gyroscope"]["source"] == "still"
     assert applied["magnetometer"]["source"] == "sweep" and applied["gyro_present"]

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from sightline.cli import main
 
 DATA = Path(__file__).parent / "data"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import polars as pl
 import pytest
+
 from sightline.field_intersect import (
     INTERSECTIONS_SCHEMA,
     LineSet,

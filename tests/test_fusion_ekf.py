@@ -51,7 +51,9 @@ def test_measurement_follows_the_report_angle_conventions():
     assert math.isclose(math.degrees(math.asin(a[1] / np.linalg.norm(a))), 20.0)  # Eq. 4-9
 
 
-@pytest.mark.parametrize(("kind", "rate", "bound_deg"), [("static", 0.0, 0.5), ("constant_rate", 0.5, 0.8)])
+@pytest.mark.parametrize(
+    ("kind", "rate", "bound_deg"), [("static", 0.0, 0.5), ("constant_rate", 0.5, 0.8)]
+)
 def test_ekf_tracks_static_and_constant_rate_motion(kind, rate, bound_deg):
     rec = simulate(kind, duration_s=20.0, fs_hz=100.0, rate_rad_s=rate, seed=1)
     q, cov, used = run_report_ekf(rec.t_s, rec.gyr, rec.acc, rec.mag, NOISE, rec.declination_deg)
@@ -64,14 +66,21 @@ def test_ekf_tracks_static_and_constant_rate_motion(kind, rate, bound_deg):
 
 def test_ekf_follows_a_magnetic_disturbance_the_smoother_rejects():
     rec = simulate(
-        "wobble", duration_s=40.0, fs_hz=100.0, rate_rad_s=0.6, seed=2,
-        disturbance_uT=(20.0, 0.0, 10.0), disturbance_span_s=(15.0, 25.0),
+        "wobble",
+        duration_s=40.0,
+        fs_hz=100.0,
+        rate_rad_s=0.6,
+        seed=2,
+        disturbance_uT=(20.0, 0.0, 10.0),
+        disturbance_span_s=(15.0, 25.0),
     )
     span = (rec.t_s >= 15.0) & (rec.t_s < 25.0)
     q, _, _ = run_report_ekf(rec.t_s, rec.gyr, rec.acc, rec.mag, NOISE, rec.declination_deg)
     ekf = angle_deg(q, rec.q_true)
     params = {"method": "smoother", "smoother": {}}
-    sm = angle_deg(fuse(rec.t_s, rec.gyr, rec.acc, rec.mag, params, rec.declination_deg).q, rec.q_true)
+    sm = angle_deg(
+        fuse(rec.t_s, rec.gyr, rec.acc, rec.mag, params, rec.declination_deg).q, rec.q_true
+    )
     assert rms(ekf[span]) > 5.0  # no gating in the report's filter: the heading is pulled away
     assert rms(ekf[~span & (rec.t_s > 1)]) < 1.0
     assert rms(sm[span]) < 0.5
@@ -82,8 +91,11 @@ def test_ekf_without_gyroscope_fuses_accelerometer_and_magnetometer():
     params = {
         "method": "report_ekf",
         "report_ekf": {
-            "noise": "given", "sigma_acc_mps2": [0.02] * 3, "sigma_mag_uT": [0.3] * 3,
-            "sigma_gyro_rad_s": [0.002] * 3, "nogyro_attitude_walk_rad_sqrt_s": 0.05,
+            "noise": "given",
+            "sigma_acc_mps2": [0.02] * 3,
+            "sigma_mag_uT": [0.3] * 3,
+            "sigma_gyro_rad_s": [0.002] * 3,
+            "nogyro_attitude_walk_rad_sqrt_s": 0.05,
             "eps_reg": 1e-12,
         },
     }

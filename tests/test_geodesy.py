@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
 from sightline import geodesy as g
 
 # The report's field-test target (USGS marker on Wachusett Mountain), used as an ENU origin.

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+
 from sightline import intersect as ix
 
 coord = st.floats(-1000.0, 1000.0, allow_nan=False)

@@ -7,6 +7,7 @@ import gzip
 import numpy as np
 import polars as pl
 import pytest
+
 from sightline.errors import LogError
 from sightline.io import read_log
 from sightline.io.canonical import STREAMS, schema

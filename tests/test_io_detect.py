@@ -6,6 +6,7 @@ import gzip
 from pathlib import Path
 
 import pytest
+
 from sightline.errors import LogError
 from sightline.io import read_log
 from sightline.io.detect import detect_format, sniff

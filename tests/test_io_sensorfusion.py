@@ -11,6 +11,7 @@ import polars as pl
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from sightline.errors import LogError
 from sightline.io import read_log
 from sightline.io.canonical import STREAMS, schema

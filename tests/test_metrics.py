@@ -10,6 +10,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+
 from sightline import quaternion as quat
 from sightline.adapters import field as fa
 from sightline.geodesy import (
@@ -435,3 +436,71 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
     g = pl.read_csv(gs_out.csv).row(0, named=True)
     assert g["paper_sigma_lat_m"] == 0.258 and g["n_fixes"] == 20
     assert g["mean_offset_m"] == pytest.approx(np.hypot(1.0, 30.48 + 3.0), abs=0.5)
+
+
+def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
+    """Three observers: every pair plus the joint set; the summary uses the joint set."""
+    cfg = yaml.safe_load((repo_root / "config" / "config.yaml").read_text())
+    inter = tmp_path / "s3"
+    geometry = {"A": (30.0, 180.0), "B": (30.0, 270.0), "C": (40.0, 45.0)}
+    for i, (o, (dist, b)) in enumerate(geometry.items()):
+        _observer_files(inter / o, dist, b, np.zeros(2), seed=10 + i, seconds=8.0)
+    gps_files = [str(inter / o / "validated/gps.parquet") for o in geometry]
+    poses = [str(inter / o / "pose.parquet") for o in geometry]
+    for o in geometry:
+        fa.run_pose(
+            {
+                "orientation": str(inter / o / "orientation.parquet"),
+                "gps": str(inter / o / "validated/gps.parquet"),
+                "gps_all": gps_files,
+            },
+            [str(inter / o / "pose.parquet")],
+            {"pose": cfg["pose"]},
+            NS(session="s3", observer=o),
+            [],
+        )
+    sess = {
+        "session": "s3",
+        "observers": list(geometry),
+        "mode": "elapsed",
+        "tolerance_s": None,
+        "window_s": None,
+        "clock_offset_s": {},
+        "target": {"lat": TARGET[0], "lon": TARGET[1]},
+        "surveyed": {o: {"distance_m": d, "bearing_deg": b} for o, (d, b) in geometry.items()},
+    }
+    pair_out = NS(pairs=str(inter / "pairs.parquet"), report=str(inter / "pairing.json"))
+    fa.run_pair(
+        {"poses": poses, "validation": []},
+        pair_out,
+        {"pairing": cfg["pairing"], "session": sess},
+        NS(session="s3"),
+        [],
+    )
+    isect_out = NS(intersections=str(inter / "i.parquet"), counts=str(inter / "c.json"))
+    fa.run_intersect(
+        {"pairs": pair_out.pairs, "poses": poses},
+        isect_out,
+        {"intersection": cfg["intersection"], "session": sess},
+        NS(session="s3"),
+        [],
+    )
+    sols = pl.read_parquet(isect_out.intersections)
+    assert sorted(sols["set_id"].unique()) == ["A+B", "A+B+C", "A+C", "B+C"]
+    metrics, obs = fa.session_metrics(
+        sols,
+        pl.read_parquet(pair_out.pairs),
+        {o: pl.read_parquet(p) for o, p in zip(geometry, poses, strict=True)},
+        {o: pl.read_parquet(g) for o, g in zip(geometry, gps_files, strict=True)},
+        cfg["metrics"],
+        sess,
+    )
+    assert metrics.height == 4 * 3 * 2 and obs.height == 3
+    joint = metrics.filter((pl.col("set_id") == "A+B+C") & (pl.col("positions") == "surveyed"))
+    assert (joint["abs_error_m"] < 0.3).all()
+    assert "C_gps_sigma_lat_m" in joint.columns
+    assert metrics.filter(pl.col("set_id") == "A+B")["C_gps_sigma_lat_m"].is_null().all()
+    summary = fa.summary_table(
+        {"s3": metrics}, {"s3": list(geometry)}, {"s3": None}, paper_values, {}
+    )
+    assert summary.height == 3 and summary["n_epochs"].to_list() == [71, 71, 71]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from sightline.pairing import PAIRS_SCHEMA, clock_shift_s, observer_sets, pair_epochs
 
 
@@ -82,6 +83,7 @@ def test_run_pair_clock_mode_reads_the_log_starts(tmp_path):
     from types import SimpleNamespace as NS
 
     import polars as pl
+
     from sightline.adapters.field import log_start_clock_s, run_pair
     from sightline.errors import SightlineError
     from sightline.provenance import read_provenance

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import polars as pl
 import pytest
+
 from sightline import quaternion as quat
 from sightline.errors import LogError
 from sightline.geodesy import enu_to_azel, enu_to_geodetic

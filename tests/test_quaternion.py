@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
+
 from sightline import quaternion as qt
 
 I4 = np.array([1.0, 0.0, 0.0, 0.0])

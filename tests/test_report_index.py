@@ -7,6 +7,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+
 from sightline.adapters import index as index_adapter
 from sightline.report.index import collect_reports, render_index, write_index
 
@@ -60,7 +61,11 @@ def test_index_links_every_file_offline(tmp_path):
     make_reports(tmp_path)
     out = write_index(tmp_path, tmp_path / "index.html", {"bad_session": "session.yaml: key 'x'"})
     text = out.read_text()
-    hrefs = set(re.findall(r'href="([^"]+)"', text)) | set(re.findall(r'src="([^"]+)"', text))
+    hrefs = set(re.findall(r'href="([^"#]+)"', text)) | set(re.findall(r'src="([^"]+)"', text))
+    anchors = set(re.findall(r'href="#([^"]+)"', text))
+    assert anchors == {"validation", "simulations", "field_tests", "sessions", "paper_comparison",
+                       "zzz_custom", "other"}  # fmt: skip
+    assert all(f'id="{a}"' in text for a in anchors)
     listed = {
         str(p.relative_to(tmp_path)).replace(" ", "%20")
         for p in tmp_path.rglob("*")

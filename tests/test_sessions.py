@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+
 from sightline.errors import ConfigError
 from sightline.sessions import (
     deep_merge,

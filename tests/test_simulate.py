@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from sightline import geodesy
 from sightline import quaternion as quat
 from sightline.commands import simulate as simulate_cmd

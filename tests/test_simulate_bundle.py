@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from sightline.commands import simulate_bundle
 from sightline.sessions import discover_sessions
 from sightline.simulate import load_scenario

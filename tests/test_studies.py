@@ -10,6 +10,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+
 from sightline import uncertainty as U
 from sightline.intersect import intersect_bearings_2d, intersect_ls
 from sightline.studies import common, efficiency, kernels, mc2d, mc3d

@@ -11,6 +11,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+
 from sightline.adapters import studies as A
 from sightline.provenance import read_provenance
 from sightline.report.paper_comparison import COLUMNS, _Rows, build_comparison

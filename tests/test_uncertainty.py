@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from sightline import uncertainty as U
 from sightline.geodesy import azel_to_enu
 from sightline.intersect import intersect_bearings_2d, intersect_ls

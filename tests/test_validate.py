@@ -8,6 +8,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+
 from sightline.io import read_log
 from sightline.io.canonical import STREAMS, conform
 from sightline.schemas import validated_schema

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pandera.polars as pa
 import polars as pl
 import pytest
+
 from sightline.io.canonical import STREAMS, empty_stream
 from sightline.schemas import STREAM_MODELS, failing_rows, range_schema, validated_schema
 from sightline.validate import DEFAULTS

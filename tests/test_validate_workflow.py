@@ -16,6 +16,7 @@ from pathlib import Path
 
 import polars as pl
 import pytest
+
 from sightline.provenance import read_provenance
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]

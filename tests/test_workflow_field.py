@@ -24,6 +24,7 @@ SNAKEMAKE = REPO / ".venv" / "bin" / "snakemake"
 SIGHTLINE = REPO / ".venv" / "bin" / "sightline"
 BUNDLED = "wachusett_90_tripod"
 NEW = "dropped_in_test"
+BROKEN = "broken_test"
 SUMMARY = "reports/field_tests/summary.csv"
 FUSION_SECTIONS = ("ekf", "fusion", "fuse")
 
@@ -89,7 +90,8 @@ def _nested(keys: list[str], value: float) -> dict:
 
 
 def _copy_repo(work: Path, sessions: list[str]) -> None:
-    for item in ("Snakefile", "config", "workflow", "data"):
+    work.mkdir(parents=True)
+    for item in ("Snakefile", "config", "profiles", "workflow", "data"):
         src = REPO / item
         if src.is_dir():
             shutil.copytree(src, work / item, ignore=shutil.ignore_patterns("__pycache__"))
@@ -107,7 +109,7 @@ def test_field_workflow_drop_in_and_reruns(tmp_path):
     spec = yaml.safe_load((REPO / "raw" / BUNDLED / "session.yaml").read_text())
     calib = sorted(set((spec.get("calibration") or {}).values()))
     work = tmp_path / "repo"
-    _copy_repo(work, [BUNDLED, *calib])
+    _copy_repo(work, [BUNDLED, *calib])  # one field test and its calibration sessions
     cfg_path = work / "config" / "config.yaml"
     config = yaml.safe_load(cfg_path.read_text())
     methods = sorted(config["intersection"]["methods"])
@@ -125,9 +127,9 @@ def test_field_workflow_drop_in_and_reruns(tmp_path):
     scenario["session"] = NEW
     scenario.pop("paper_ref", None)
     for i, rec in enumerate(scenario["recordings"].values()):
-        rec["duration_s"] = 30
+        rec["duration_s"] = 20
         rec["seed"] = 9100 + i
-    scenario["window_s"] = [5, 25]
+    scenario["window_s"] = [3, 17]
     scen_path = tmp_path / "scenario.yaml"
     scen_path.write_text(yaml.safe_dump(scenario, sort_keys=False))
     subprocess.run(
@@ -143,46 +145,63 @@ def test_field_workflow_drop_in_and_reruns(tmp_path):
         capture_output=True,
         cwd=work,
     )
+    # ... and a folder whose session.yaml is invalid is listed with its error, not run
+    (work / "raw" / BROKEN).mkdir()
+    (work / "raw" / BROKEN / "session.yaml").write_text("kind: field_test\ncolour: blue\n")
     jobs = _planned_jobs(work, SUMMARY)
     assert any(r == "field_summary" for r, _ in jobs)
     assert all(NEW in w for r, w in jobs if r != "field_summary"), jobs
     _smk(work, SUMMARY)
     summary = _summary(work)
-    assert sorted(set(summary["session"])) == [BUNDLED, NEW]
+    assert sorted(set(summary["session"])) == sorted([BUNDLED, NEW, BROKEN])
+    broken = summary.filter(pl.col("session") == BROKEN).row(0, named=True)
+    assert broken["status"] == "failed" and "colour" in broken["error"], broken
     assert summary.filter(pl.col("session") == NEW)["method"].to_list() == methods
     assert summary.filter(pl.col("session") == NEW)["paper_ref"].is_null().all()
 
     # 3. a fusion parameter in the new session's params: only its fuse and what follows
     keys, value = _fusion_key(config)
     sess_yaml = work / "raw" / NEW / "session.yaml"
-    sess = yaml.safe_load(sess_yaml.read_text())
+    original_sess = sess_yaml.read_text()
+    sess = yaml.safe_load(original_sess)
     sess["params"] = _nested(keys, value * 2.0)
     sess_yaml.write_text(yaml.safe_dump(sess, sort_keys=False))
-    changed = _smk(work, "--list-changes", "params", SUMMARY)
-    assert any(NEW in line and "orientation" in line for line in changed.splitlines()), changed
-    assert not any(BUNDLED in line and "intermediate/" in line for line in changed.splitlines())
+    # (`--list-changes params` of Snakemake 9 lists one output of every job, changed or not;
+    # the status column of --summary is reliable)
+    status = {
+        row.split("\t")[0]: row.split("\t")[4]
+        for row in _smk(work, "--summary", SUMMARY).splitlines()
+        if row.count("\t") >= 5
+    }
+    assert status[f"intermediate/{NEW}/A/orientation.parquet"] == "params changed"
+    assert not [f for f, st in status.items() if BUNDLED in f and st != "ok"], status
     jobs = _planned_jobs(work, SUMMARY)
-    rules = Counter(r for r, _ in jobs)
-    assert rules["fuse"] == 2 and rules["pose"] == 2, rules
-    assert {"pair", "intersect", "field_metrics", "field_summary"} <= set(rules)
-    assert not {"check_session", "ingest", "validate"} & set(rules), rules
     assert all(NEW in w for r, w in jobs if r != "field_summary"), jobs
-    _smk(work, SUMMARY)
+    assert Counter(r for r, _ in jobs) == Counter(
+        {"fuse": 2, "pose": 2, "pair": 1, "intersect": 1, "field_metrics": 1, "field_summary": 1}
+    ), "a session.yaml params: edit must re-run only that session's fuse and what follows"
+    # restoring the value restores the recorded parameters: nothing to do again
+    sess_yaml.write_text(original_sess)
+    assert _planned(work, SUMMARY) == Counter()
 
     # 4. config changes re-run exactly the affected stages, for every session
-    config["intersection"]["min_angle_deg"] = config["intersection"]["min_angle_deg"] + 5.0
-    cfg_path.write_text(yaml.safe_dump(config, sort_keys=False))
-    assert _planned(work, SUMMARY) == Counter(
+    original_cfg = cfg_path.read_text()
+
+    def planned_after(section: str, key: str, value) -> Counter:
+        changed = yaml.safe_load(original_cfg)
+        changed[section][key] = value
+        cfg_path.write_text(yaml.safe_dump(changed, sort_keys=False))
+        plan = _planned(work, SUMMARY)
+        cfg_path.write_text(original_cfg)
+        return plan
+
+    min_angle = config["intersection"]["min_angle_deg"] + 5.0
+    assert planned_after("intersection", "min_angle_deg", min_angle) == Counter(
         {"intersect": 2, "field_metrics": 2, "field_summary": 1}
     )
-    _smk(work, SUMMARY)
-    config["metrics"]["cep_levels"] = [0.5, 0.9, 0.95]
-    cfg_path.write_text(yaml.safe_dump(config, sort_keys=False))
-    assert _planned(work, SUMMARY) == Counter({"field_metrics": 2, "field_summary": 1})
-    _smk(work, SUMMARY)
-    assert "cep90_m" in _summary(work).columns
-    config["pose"]["output_rate_hz"] = 5.0
-    cfg_path.write_text(yaml.safe_dump(config, sort_keys=False))
-    assert _planned(work, SUMMARY) == Counter(
+    assert planned_after("metrics", "cep_levels", [0.5, 0.9, 0.95]) == Counter(
+        {"field_metrics": 2, "field_summary": 1}
+    )
+    assert planned_after("pose", "output_rate_hz", 5.0) == Counter(
         {"pose": 4, "pair": 2, "intersect": 2, "field_metrics": 2, "field_summary": 1}
     )

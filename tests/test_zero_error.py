@@ -9,6 +9,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+
 from sightline import studies_zero_error as ze
 from sightline.adapters import zero_error as adapter
 from sightline.errors import SightlineError

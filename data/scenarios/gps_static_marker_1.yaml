@@ -1,6 +1,7 @@
 # Scenario of the bundled session gps_static_marker_1 (regenerate: make regenerate-raw).
 session: gps_static_marker_1
 kind: gps_static
+paper_ref: gps_static_on_marker.0   # the report's Figure 6-2 values (paper_values.yaml field_tests.gps_static_on_marker[0])
 description: >-
   SIMULATED stand-in for the report's first one-minute GPS log with the phone lying on its back on
   the USGS marker (Section 6.2, Figure 6-2); not a real recording. GPS offset 2.9 m to the south-east

@@ -1,6 +1,7 @@
 # Scenario of the bundled session gps_static_marker_2 (regenerate: make regenerate-raw).
 session: gps_static_marker_2
 kind: gps_static
+paper_ref: gps_static_on_marker.1   # the report's Figure 6-3 values (paper_values.yaml field_tests.gps_static_on_marker[1])
 description: >-
   SIMULATED stand-in for the report's second one-minute GPS log on the USGS marker (Section 6.2,
   Figure 6-3); not a real recording. GPS offset 4.4 m to the north-west and per-axis sigma 1.107 m

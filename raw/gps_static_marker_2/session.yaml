@@ -10,3 +10,4 @@ log: marker.txt.gz
 format: sensorfusion
 truth: {lat: 42.4890544777778, lon: -71.8867415611111}
 simulated: true
+paper_ref: gps_static_on_marker.1

@@ -1,68 +1,14 @@
 # Calibrate family (report Section 4.1): magnetometer sweeps -> hard/soft-iron calibration,
 # stationary gyroscope logs -> bias, and per observer of every field test the pre-filtered,
 # calibrated streams on one time grid. A field test names its calibration sessions in
-# session.yaml `calibration:`; without them it is calibrated without (and says so).
+# session.yaml `calibration:`; without them it is calibrated without (and says so). A bad
+# name fails that session's calibrate job alone (params `named` carries the problem).
 from sightline.adapters import calibrate as calibrate_adapter
 
 CAL_REPORTS = f"{REPORTS}/calibration"
 MAG_SWEEPS = sessions_of_kind("magnetometer_sweep")
 GYRO_STILLS = sessions_of_kind("gyro_stationary")
-NEVER = "(?!x)x"  # a wildcard pattern that matches nothing (no session of that kind)
-
-
-def named_calibration(session, sensor, kind):
-    """(id or None, problem or None) of the calibration session `session` names for `sensor`."""
-    cal = (SESSIONS[session].spec.get("calibration") or {}).get(sensor)
-    if cal is None:
-        return None, None
-    where = f"{RAW}/{session}/session.yaml: key 'calibration.{sensor}'"
-    if cal not in SESSIONS:
-        return None, f"{where}: no session folder {RAW}/{cal}"
-    if not SESSIONS[cal].ok:
-        return None, f"{where}: session {cal} is invalid ({SESSIONS[cal].error})"
-    if SESSIONS[cal].kind != kind:
-        return (
-            None,
-            f"{where}: session {cal} is a {SESSIONS[cal].kind}, expected a {kind}",
-        )
-    return cal, None
-
-
-def calibration_input(sensor, kind, name):
-    def inner(w):
-        cal, _ = named_calibration(w.session, sensor, kind)
-        return [f"{INTER}/{cal}/main/{name}"] if cal else []
-
-    return inner
-
-
-def calibration_names(w):
-    """The calibration sessions a field test names, and any problem with them."""
-    out = {"problems": []}
-    for sensor, kind in (
-        ("magnetometer", "magnetometer_sweep"),
-        ("gyroscope", "gyro_stationary"),
-    ):
-        cal, problem = named_calibration(w.session, sensor, kind)
-        out[sensor] = cal
-        if problem:
-            out["problems"].append(problem)
-    return out
-
-
-def calibrate_targets():
-    out = []
-    for cal in MAG_SWEEPS:
-        out += [
-            f"{INTER}/{cal}/main/mag_calibration.json",
-            f"{CAL_REPORTS}/{cal}/magnetometer.html",
-        ]
-    for cal in GYRO_STILLS:
-        out += [
-            f"{INTER}/{cal}/main/gyro_bias.json",
-            f"{CAL_REPORTS}/{cal}/gyroscope.html",
-        ]
-    return out
+NEVER = "(?!x)x"  # a wildcard pattern matching nothing (no session of that kind)
 
 
 rule calibrate_magnetometer:
@@ -110,10 +56,12 @@ rule calibrate:
         gyr=f"{INTER}/{{session}}/{{observer}}/validated/gyr.parquet",
         mag=f"{INTER}/{{session}}/{{observer}}/validated/mag.parquet",
         validation=f"{INTER}/{{session}}/{{observer}}/validation.json",
-        mag_cal=calibration_input(
-            "magnetometer", "magnetometer_sweep", "mag_calibration.json"
+        mag_cal=lambda w: calibrate_adapter.calibration_input(
+            SESSIONS, RAW, INTER, w.session, "magnetometer"
         ),
-        gyro_cal=calibration_input("gyroscope", "gyro_stationary", "gyro_bias.json"),
+        gyro_cal=lambda w: calibrate_adapter.calibration_input(
+            SESSIONS, RAW, INTER, w.session, "gyroscope"
+        ),
     output:
         calibrated=f"{INTER}/{{session}}/{{observer}}/calibrated.parquet",
         applied=f"{INTER}/{{session}}/{{observer}}/calibration_applied.json",
@@ -121,9 +69,13 @@ rule calibrate:
         f"{INTER}/{{session}}/{{observer}}/logs/calibrate.log",
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
-        named=calibration_names,
+        named=lambda w: calibrate_adapter.named_calibrations(SESSIONS, RAW, w.session),
     run:
         calibrate_adapter.run_calibrate(input, output, params, wildcards, log)
 
 
-TARGETS.append(calibrate_targets)
+TARGETS.append(
+    lambda: calibrate_adapter.calibration_targets(
+        MAG_SWEEPS, GYRO_STILLS, INTER, CAL_REPORTS
+    )
+)

@@ -7,7 +7,9 @@ RAW = config["paths"]["raw_dir"]
 INTER = config["paths"]["intermediate_dir"]
 REPORTS = config["paths"]["reports_dir"]
 CONFIG_SCHEMA = load_schema("config.schema.yaml")
-SESSIONS = discover_sessions(RAW, config, CONFIG_SCHEMA)  # bad params: that session fails alone
+SESSIONS = discover_sessions(
+    RAW, config, CONFIG_SCHEMA
+)  # bad params: that session fails alone
 
 # Each stage family appends the final targets it contributes; the default target and the
 # index page collect them. Entries are strings or callables returning lists of strings.

@@ -2,8 +2,6 @@
 # session -> the Figure 6-29 summary; and the GPS-on-a-marker reports (Figures 6-2/6-3).
 # Every tunable reaches a rule through params (config sections pose, pairing, intersection,
 # metrics as seen by the session, and the session.yaml values the stage reads).
-import yaml
-
 from sightline.adapters import field as field_adapter
 
 FIELD_SESSIONS = sessions_of_kind("field_test")
@@ -12,52 +10,12 @@ FIELD_REPORTS = f"{REPORTS}/field_tests"
 PAPER_VALUES = config["paths"]["paper_values"]
 
 
-def field_observers(session):
-    return SESSIONS[session].observers()
-
-
-def field_files(session, pattern):
-    """`pattern` (with {o}) for every observer of the session, in observer order."""
-    return [pattern.format(s=session, o=o) for o in field_observers(session)]
-
-
-def field_session_info(session, *keys):
-    """The session.yaml values a field stage reads (so a change re-runs that stage only)."""
-    spec = SESSIONS[session].spec
-    obs = spec.get("observers", {})
-    info = {"session": session, "observers": field_observers(session)}
-    for key in keys:
-        if key == "surveyed":
-            info[key] = {o: obs[o].get("surveyed") for o in sorted(obs)}
-        elif key == "clock_offset_s":
-            info[key] = {o: obs[o].get("clock_offset_s", 0) for o in sorted(obs)}
-        elif key == "mode":
-            info[key] = spec.get("pairing", "elapsed")
-        elif key == "tolerance_s":
-            info[key] = spec.get("pairing_tolerance_s")
-        else:
-            info[key] = spec.get(key)
-    return info
-
-
-def gps_static_paper(session):
-    """The report's values for a gps_static session (paper_ref: gps_static_on_marker.<i>)."""
-    ref = SESSIONS[session].spec.get("paper_ref") or ""
-    name, _, index = ref.partition(".")
-    with open(PAPER_VALUES) as fh:
-        values = yaml.safe_load(fh) or {}
-    entries = (values.get("field_tests") or {}).get(name)
-    if isinstance(entries, list) and index.isdigit() and int(index) < len(entries):
-        return entries[int(index)]
-    return None
-
-
 rule pose:
     input:
         orientation=f"{INTER}/{{session}}/{{observer}}/orientation.parquet",
         gps=f"{INTER}/{{session}}/{{observer}}/validated/gps.parquet",
-        gps_all=lambda w: field_files(
-            w.session, INTER + "/{s}/{o}/validated/gps.parquet"
+        gps_all=lambda w: field_adapter.observer_files(
+            INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
     output:
         f"{INTER}/{{session}}/{{observer}}/pose.parquet",
@@ -71,10 +29,13 @@ rule pose:
 
 rule pair:
     input:
-        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
+        poses=lambda w: field_adapter.observer_files(
+            INTER, SESSIONS[w.session], "pose.parquet"
+        ),
         validation=lambda w: (
-            field_files(w.session, INTER + "/{s}/{o}/validation.json")
-            if field_session_info(w.session, "mode")["mode"] == "clock"
+            field_adapter.observer_files(INTER, SESSIONS[w.session], "validation.json")
+            if field_adapter.session_info(SESSIONS[w.session], "mode")["mode"]
+            == "clock"
             else []
         ),
     output:
@@ -84,8 +45,8 @@ rule pair:
         f"{INTER}/{{session}}/logs/pair.log",
     params:
         pairing=lambda w: session_params(w.session, "pairing"),
-        session=lambda w: field_session_info(
-            w.session, "mode", "tolerance_s", "window_s", "clock_offset_s"
+        session=lambda w: field_adapter.session_info(
+            SESSIONS[w.session], "mode", "tolerance_s", "window_s", "clock_offset_s"
         ),
     run:
         field_adapter.run_pair(input, output, params, wildcards, log)
@@ -94,7 +55,9 @@ rule pair:
 rule intersect:
     input:
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
+        poses=lambda w: field_adapter.observer_files(
+            INTER, SESSIONS[w.session], "pose.parquet"
+        ),
     output:
         intersections=f"{INTER}/{{session}}/intersections.parquet",
         counts=f"{INTER}/{{session}}/intersection_counts.json",
@@ -102,7 +65,9 @@ rule intersect:
         f"{INTER}/{{session}}/logs/intersect.log",
     params:
         intersection=lambda w: session_params(w.session, "intersection"),
-        session=lambda w: field_session_info(w.session, "target", "surveyed"),
+        session=lambda w: field_adapter.session_info(
+            SESSIONS[w.session], "target", "surveyed"
+        ),
     run:
         field_adapter.run_intersect(input, output, params, wildcards, log)
 
@@ -111,8 +76,12 @@ rule field_metrics:
     input:
         intersections=f"{INTER}/{{session}}/intersections.parquet",
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_files(w.session, INTER + "/{s}/{o}/pose.parquet"),
-        gps=lambda w: field_files(w.session, INTER + "/{s}/{o}/validated/gps.parquet"),
+        poses=lambda w: field_adapter.observer_files(
+            INTER, SESSIONS[w.session], "pose.parquet"
+        ),
+        gps=lambda w: field_adapter.observer_files(
+            INTER, SESSIONS[w.session], "validated/gps.parquet"
+        ),
         paper_values=PAPER_VALUES,
     output:
         metrics_csv=f"{FIELD_REPORTS}/{{session}}/metrics.csv",
@@ -124,8 +93,13 @@ rule field_metrics:
         f"{INTER}/{{session}}/logs/field_metrics.log",
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
-        session=lambda w: field_session_info(
-            w.session, "target", "surveyed", "window_s", "paper_ref", "description"
+        session=lambda w: field_adapter.session_info(
+            SESSIONS[w.session],
+            "target",
+            "surveyed",
+            "window_s",
+            "paper_ref",
+            "description",
         ),
     run:
         field_adapter.run_metrics(input, output, params, wildcards, log)
@@ -144,7 +118,7 @@ rule field_summary:
         f"{INTER}/logs/field/field_summary.log",
     params:
         sessions=FIELD_SESSIONS,
-        observers={s: field_observers(s) for s in FIELD_SESSIONS},
+        observers={s: SESSIONS[s].observers() for s in FIELD_SESSIONS},
         paper_refs={s: SESSIONS[s].spec.get("paper_ref") for s in FIELD_SESSIONS},
         failed=failed_sessions(),
     run:
@@ -163,8 +137,8 @@ rule gps_static:
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
         session=lambda w: {
-            **field_session_info(w.session, "truth", "description"),
-            "paper": gps_static_paper(w.session),
+            **field_adapter.session_info(SESSIONS[w.session], "truth", "description"),
+            "paper": field_adapter.gps_static_paper(SESSIONS[w.session], PAPER_VALUES),
         },
     run:
         field_adapter.run_gps_static(input, output, params, wildcards, log)

@@ -5,22 +5,6 @@
 from sightline.adapters import fuse as fuse_adapter
 
 
-def observer_value(key):
-    return lambda w: SESSIONS[w.session].observer_spec(w.observer).get(key)
-
-
-def session_value(key):
-    return lambda w: SESSIONS[w.session].spec.get(key)
-
-
-def fuse_targets():
-    return [
-        f"{INTER}/{s}/{o}/orientation.parquet"
-        for s in sessions_of_kind("field_test")
-        for o in SESSIONS[s].observers()
-    ]
-
-
 rule fuse:
     input:
         calibrated=f"{INTER}/{{session}}/{{observer}}/calibrated.parquet",
@@ -33,12 +17,20 @@ rule fuse:
         f"{INTER}/{{session}}/{{observer}}/logs/fuse.log",
     params:
         fusion=lambda w: session_params(w.session, "fusion"),
-        pointing_axis=observer_value("pointing_axis"),
-        declination_deg=session_value("declination_deg"),
-        date=session_value("date"),
+        pointing_axis=lambda w: SESSIONS[w.session]
+        .observer_spec(w.observer)
+        .get("pointing_axis"),
+        declination_deg=lambda w: SESSIONS[w.session].spec.get("declination_deg"),
+        date=lambda w: SESSIONS[w.session].spec.get("date"),
         session_file=lambda w: f"{RAW}/{w.session}/session.yaml",
     run:
         fuse_adapter.run(input, output, params, wildcards, log)
 
 
-TARGETS.append(fuse_targets)
+TARGETS.append(
+    lambda: [
+        f"{INTER}/{s}/{o}/orientation.parquet"
+        for s in sessions_of_kind("field_test")
+        for o in SESSIONS[s].observers()
+    ]
+)

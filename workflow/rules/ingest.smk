@@ -32,7 +32,6 @@ rule ingest:
         files=lambda w: ingest_adapter.log_inputs(
             SESSIONS[w.session].log_path(w.observer)
         ),
-        session=f"{INTER}/{{session}}/session.json",
     output:
         **STREAM_OUT,
         unread=f"{OBS}/streams/unread.parquet",

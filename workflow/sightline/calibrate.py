@@ -146,7 +146,9 @@ def fit_ellipsoid(points: F64) -> EllipsoidFit:
         raise CalibrationError(f"ellipsoid fit: {len(p)} valid samples, need at least 9")
     shift = p.mean(axis=0)  # conditioning: fit about the mean
     x, y, z = (p - shift).T
-    design = np.stack([x * x, y * y, z * z, 2 * x * y, 2 * x * z, 2 * y * z, 2 * x, 2 * y, 2 * z], 1)
+    design = np.stack(
+        [x * x, y * y, z * z, 2 * x * y, 2 * x * z, 2 * y * z, 2 * x, 2 * y, 2 * z], 1
+    )
     scale = np.max(np.abs(design), axis=0)
     scale[scale == 0] = 1.0
     sol, *_ = np.linalg.lstsq(design / scale, np.ones(len(p)), rcond=None)
@@ -281,7 +283,10 @@ def gyro_bias(gyr: F64) -> dict[str, list[float]]:
     g = g[np.isfinite(g).all(axis=1)]
     if len(g) < 2:
         raise CalibrationError(f"gyroscope bias: {len(g)} valid samples, need at least 2")
-    return {"bias_rad_s": g.mean(axis=0).tolist(), "noise_std_rad_s": g.std(axis=0, ddof=1).tolist()}
+    return {
+        "bias_rad_s": g.mean(axis=0).tolist(),
+        "noise_std_rad_s": g.std(axis=0, ddof=1).tolist(),
+    }
 
 
 def integrated_drift_deg(t_s: F64, gyr: F64) -> F64:
@@ -394,8 +399,12 @@ def calibrate_streams(
     gp = params.get("gyro_bias", {})
     source = gp.get("source", "auto")
     still = detect_still_span(
-        grid, out["acc"], out["gyr"] if has_gyro else None, gp.get("still_window_s", 1.0),
-        gp.get("still_min_s", 2.0), gp.get("still_gyro_std_rad_s", 0.02),
+        grid,
+        out["acc"],
+        out["gyr"] if has_gyro else None,
+        gp.get("still_window_s", 1.0),
+        gp.get("still_min_s", 2.0),
+        gp.get("still_gyro_std_rad_s", 0.02),
         gp.get("still_acc_std_mps2", 0.1),
     )
     applied["still_span_s"] = list(still) if still else None

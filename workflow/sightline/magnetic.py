@@ -13,7 +13,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-_MODELS = ((2010.0, "wmm/WMM_2010.COF"), (2015.0, "wmm/WMM_2015v2.COF"), (2020.0, "wmm/WMM_2020.COF"), (2025.0, "wmm/WMM_2025.COF"))
+_MODELS = (
+    (2010.0, "wmm/WMM_2010.COF"),
+    (2015.0, "wmm/WMM_2015v2.COF"),
+    (2020.0, "wmm/WMM_2020.COF"),
+    (2025.0, "wmm/WMM_2025.COF"),
+)
 
 
 class EarthField(NamedTuple):

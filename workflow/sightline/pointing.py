@@ -21,9 +21,7 @@ from sightline.quaternion import rotate
 F64 = NDArray[np.float64]
 
 
-def pointing_angles(
-    q: ArrayLike, cov: ArrayLike, axis: ArrayLike
-) -> tuple[F64, F64, F64, F64]:
+def pointing_angles(q: ArrayLike, cov: ArrayLike, axis: ArrayLike) -> tuple[F64, F64, F64, F64]:
     """Azimuth, elevation and their standard deviations (degrees) of ``axis`` under ``q``.
 
     Parameters
@@ -52,9 +50,10 @@ def pointing_angles(
     # d(az)/dd = (n, -e, 0) / h^2 ; d(el)/dd = (0, 0, 1) / h ; dd/dtheta = -[d x]
     with np.errstate(invalid="ignore", divide="ignore"):
         gaz = np.stack([n, -e, np.zeros_like(e)], -1) / h2[..., None]
-        gel = np.stack([np.zeros_like(e), np.zeros_like(e), np.ones_like(e)], -1) / np.sqrt(h2)[
-            ..., None
-        ]
+        gel = (
+            np.stack([np.zeros_like(e), np.zeros_like(e), np.ones_like(e)], -1)
+            / np.sqrt(h2)[..., None]
+        )
     skew = np.zeros(d.shape + (3,))
     skew[..., 0, 1], skew[..., 0, 2] = -u, n
     skew[..., 1, 0], skew[..., 1, 2] = u, -e
@@ -106,16 +105,20 @@ def resolve_declination(
     )
 
 
-def mean_position(lat: ArrayLike, lon: ArrayLike, alt: ArrayLike) -> tuple[float, float, float] | None:
+def mean_position(
+    lat: ArrayLike, lon: ArrayLike, alt: ArrayLike
+) -> tuple[float, float, float] | None:
     """Mean of the finite GPS fixes, or ``None`` when there is none."""
     lat, lon, alt = (np.asarray(v, float) for v in (lat, lon, alt))
     ok = np.isfinite(lat) & np.isfinite(lon)
     if not ok.any():
         return None
     a = alt[ok]
-    return float(lat[ok].mean()), float(lon[ok].mean()), float(np.nanmean(a)) if np.isfinite(
-        a
-    ).any() else float("nan")
+    return (
+        float(lat[ok].mean()),
+        float(lon[ok].mean()),
+        float(np.nanmean(a)) if np.isfinite(a).any() else float("nan"),
+    )
 
 
 def orientation_columns(

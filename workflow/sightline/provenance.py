@@ -16,7 +16,6 @@ from pathlib import Path
 from typing import Any
 
 import polars as pl
-import pyarrow as pa
 import pyarrow.parquet as pq
 
 from sightline import __version__
@@ -125,4 +124,3 @@ def write_json(
     body = {**_jsonable(dict(payload)), "provenance": provenance_record(stage, params, inputs)}
     path.write_text(json.dumps(body, indent=2, sort_keys=True, allow_nan=False) + "\n")
     return path
-

@@ -435,11 +435,11 @@ def validate_streams(
     for s in STREAMS:
         if not clean[s].height:
             continue
-        if s in foreign:
+        if s in foreign and limits["foreign_time_base"] == "align_start":
             first = float(clean[s]["t_raw"].min())
             clean[s] = clean[s].with_columns(((pl.col("t_raw") - first) * unit).alias("t_s"))
             rejected.append(_rows(s, clean[s], "foreign_time_base_aligned", "repaired"))
-        else:
+        elif s not in foreign:
             clean[s] = clean[s].with_columns(
                 ((pl.col("t_raw") - offset_raw[s] - t0_raw) * unit).alias("t_s")
             )

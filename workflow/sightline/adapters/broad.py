@@ -20,7 +20,14 @@ from sightline.benchmarks.broad import available_peers, mean_rows, run_benchmark
 from sightline.report.figures import new_figure, save_figure
 from sightline.report.tables import gt_table, write_csv, write_html_page
 
-COLUMNS = ["trial", "method", "total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg", "samples_per_s"]
+COLUMNS = [
+    "trial",
+    "method",
+    "total_rmse_deg",
+    "heading_rmse_deg",
+    "inclination_rmse_deg",
+    "samples_per_s",
+]
 
 
 def _get(obj: Any, name: str, default: Any = None) -> Any:
@@ -41,25 +48,36 @@ def run(input, output, params, wildcards, log) -> None:
         if missing:
             logger.warning("peers not installed, skipped: %s", missing)
         rows = run_benchmark(
-            paths, bench["methods"], fusion, calibration, peers,
-            bench["report_filters_variant"], bench["declination_deg"], logger.info,
+            paths,
+            bench["methods"],
+            fusion,
+            calibration,
+            peers,
+            bench["report_filters_variant"],
+            bench["declination_deg"],
+            logger.info,
         )
         means = mean_rows(rows)
         table = pl.DataFrame(rows + means).select(COLUMNS)
         write_csv(table, output.csv)
         bar_chart(table, output.png)
-        best = min((r for r in means if r["method"] in bench["methods"]), key=lambda r: r["total_rmse_deg"])
+        best = min(
+            (r for r in means if r["method"] in bench["methods"]), key=lambda r: r["total_rmse_deg"]
+        )
         notes = [
-            f"{len(paths)} BROAD trial(s) from {bench['broad_dir']} (Laidig, Caruso, Cereatti, Seel, "
+            f"{len(paths)} BROAD trial(s) from {bench['broad_dir']} (Laidig, Caruso, Cereatti, "
+            "Seel, "
             "'BROAD - A Benchmark for Robust Inertial Orientation Estimation', Data 6(7):72, 2021; "
             "CC BY 4.0).",
             "Metric: e = q_est * conj(q_true); total 2 acos|e_w|, heading 2 atan|e_z/e_w|, "
             "inclination 2 acos sqrt(e_w^2 + e_z^2); RMS over the movement samples with finite "
             "truth, degrees, no heading offset removed.",
-            "Our methods run on the calibrate stage's output (config section calibration) as in the "
-            "pipeline; report_ekf_report_filters adds the report's 0.001 Hz gyroscope high-pass. "
+            "Our methods run on the calibrate stage's output (config section calibration) as in "
+            "the pipeline; report_ekf_report_filters adds the report's 0.001 Hz gyroscope "
+            "high-pass. "
             "Peers run on the raw streams with default settings.",
-            f"Best of our methods: {best['method']}, mean total RMSE {best['total_rmse_deg']:.3f} deg.",
+            f"Best of our methods: {best['method']}, mean total RMSE "
+            f"{best['total_rmse_deg']:.3f} deg.",
             "samples_per_s: the fusion call alone, timed in this run (machine- and load-dependent; "
             "the only column that differs between runs).",
         ]
@@ -68,8 +86,26 @@ def run(input, output, params, wildcards, log) -> None:
             output.html,
             "BROAD benchmark",
             [
-                gt_table(pl.DataFrame(means).select(COLUMNS[1:]), "Mean over the trials", decimals={"samples_per_s": 0, "total_rmse_deg": 3, "heading_rmse_deg": 3, "inclination_rmse_deg": 3}),
-                gt_table(per_trial, "Per trial", decimals={"samples_per_s": 0, "total_rmse_deg": 3, "heading_rmse_deg": 3, "inclination_rmse_deg": 3}),
+                gt_table(
+                    pl.DataFrame(means).select(COLUMNS[1:]),
+                    "Mean over the trials",
+                    decimals={
+                        "samples_per_s": 0,
+                        "total_rmse_deg": 3,
+                        "heading_rmse_deg": 3,
+                        "inclination_rmse_deg": 3,
+                    },
+                ),
+                gt_table(
+                    per_trial,
+                    "Per trial",
+                    decimals={
+                        "samples_per_s": 0,
+                        "total_rmse_deg": 3,
+                        "heading_rmse_deg": 3,
+                        "inclination_rmse_deg": 3,
+                    },
+                ),
             ],
             notes,
             [Path(output.png).name],

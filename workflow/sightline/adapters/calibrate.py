@@ -70,6 +70,63 @@ def read_stream(path: str | Path, stream: str) -> tuple[np.ndarray, np.ndarray]:
     return df["t_s"].to_numpy().astype(float), df.select(COLUMNS[stream]).to_numpy().astype(float)
 
 
+# --------------------------------------------------------------------------- DAG helpers
+CALIBRATION_SENSORS = {"magnetometer": "magnetometer_sweep", "gyroscope": "gyro_stationary"}
+CALIBRATION_FILES = {"magnetometer": "mag_calibration.json", "gyroscope": "gyro_bias.json"}
+
+
+def named_calibrations(sessions: Mapping[str, Any], raw_dir: str, session: str) -> dict[str, Any]:
+    """The calibration sessions a field test names (``calibration:``) and any problem with them.
+
+    Returns ``{"magnetometer": id or None, "gyroscope": id or None, "problems": [...]}``; a
+    problem names the session file and key (no such session, invalid, or of the wrong kind).
+    The Snakemake rule passes it through ``params`` so that a bad name fails this session's
+    ``calibrate`` job alone.
+    """
+    named = (sessions[session].spec.get("calibration") or {}) if session in sessions else {}
+    out: dict[str, Any] = {"problems": []}
+    for sensor, kind in CALIBRATION_SENSORS.items():
+        cal = named.get(sensor)
+        out[sensor] = None
+        if cal is None:
+            continue
+        where = f"{raw_dir}/{session}/session.yaml: key 'calibration.{sensor}'"
+        if cal not in sessions:
+            out["problems"].append(f"{where}: no session folder {raw_dir}/{cal}")
+        elif not sessions[cal].ok:
+            out["problems"].append(f"{where}: session {cal} is invalid ({sessions[cal].error})")
+        elif sessions[cal].kind != kind:
+            out["problems"].append(
+                f"{where}: session {cal} is a {sessions[cal].kind}, expected a {kind}"
+            )
+        else:
+            out[sensor] = cal
+    return out
+
+
+def calibration_input(
+    sessions: Mapping[str, Any], raw_dir: str, inter_dir: str, session: str, sensor: str
+) -> list[str]:
+    """The calibration artifact of ``sensor`` that ``session`` uses ([] when none is usable)."""
+    cal = named_calibrations(sessions, raw_dir, session)[sensor]
+    return [f"{inter_dir}/{cal}/main/{CALIBRATION_FILES[sensor]}"] if cal else []
+
+
+def calibration_targets(
+    mag_sweeps: list[str], gyro_stills: list[str], inter_dir: str, reports_dir: str
+) -> list[str]:
+    """The calibration artifacts and reports of every calibration session."""
+    out = []
+    for cal in mag_sweeps:
+        out += [
+            f"{inter_dir}/{cal}/main/mag_calibration.json",
+            f"{reports_dir}/{cal}/magnetometer.html",
+        ]
+    for cal in gyro_stills:
+        out += [f"{inter_dir}/{cal}/main/gyro_bias.json", f"{reports_dir}/{cal}/gyroscope.html"]
+    return out
+
+
 # --------------------------------------------------------------------------- magnetometer
 def run_magnetometer(input, output, params, wildcards, log) -> None:
     """Rule ``calibrate_magnetometer``."""
@@ -89,7 +146,9 @@ def run_magnetometer(input, output, params, wildcards, log) -> None:
         result = {"session": cal, "nan_filled": n_filled, **result}
         logger.info(
             "session %s: offset %s uT, radii %s uT, rms residual %.3f uT",
-            cal, np.round(result["offset_uT"], 3).tolist(), np.round(result["radii_uT"], 2).tolist(),
+            cal,
+            np.round(result["offset_uT"], 3).tolist(),
+            np.round(result["radii_uT"], 2).tolist(),
             result["rms_residual_uT"],
         )
         write_json(result, output.json, "calibrate_magnetometer", {"calibration": p}, [input.mag])
@@ -102,10 +161,10 @@ def run_magnetometer(input, output, params, wildcards, log) -> None:
             f"Magnetometer calibration: {cal}",
             [gt_table(table, "Per-axis mean and range (uT)", f"session {cal}", decimals=4)],
             notes=[
-                "Ellipsoid fit of the sweep (centre, radii, eigenvectors): hard-iron offset = centre "
-                "(report Eq. 4-1), soft-iron correction W = V diag(r_ref / r) V^T with r_ref the "
-                "geometric-mean radius; m_cal = W (m - offset). Rows as the report's Figures 4-2/4-4 "
-                "(uncalibrated), 4-6 (offset removed) and 4-8 (fully calibrated).",
+                "Ellipsoid fit of the sweep (centre, radii, eigenvectors): hard-iron offset = "
+                "centre (report Eq. 4-1), soft-iron correction W = V diag(r_ref / r) V^T with "
+                "r_ref the geometric-mean radius; m_cal = W (m - offset). Rows as the report's "
+                "Figures 4-2/4-4 (uncalibrated), 4-6 (offset removed) and 4-8 (fully calibrated).",
                 f"Offset {np.round(result['offset_uT'], 3).tolist()} uT; radii "
                 f"{np.round(result['radii_uT'], 3).tolist()} uT; RMS residual of |m_cal| "
                 f"{result['rms_residual_uT']:.3f} uT over {result['n_samples']} samples.",
@@ -165,7 +224,12 @@ def run_gyroscope(input, output, params, wildcards, log) -> None:
         a, _ = fill_nan_last_valid(a)
         a_on_g = np.stack([np.interp(t, ta, a[:, j]) for j in range(3)], 1)
         span = detect_still_span(
-            t, a_on_g, g, gp["still_window_s"], gp["still_min_s"], gp["still_gyro_std_rad_s"],
+            t,
+            a_on_g,
+            g,
+            gp["still_window_s"],
+            gp["still_min_s"],
+            gp["still_gyro_std_rad_s"],
             gp["still_acc_std_mps2"],
         )
         if span is None:
@@ -190,8 +254,12 @@ def run_gyroscope(input, output, params, wildcards, log) -> None:
             "drift_deg_before": drift_before[-1].tolist(),
             "drift_deg_after": drift_after[-1].tolist(),
         }
-        logger.info("session %s: bias %s rad/s over %s", cal, np.round(est["bias_rad_s"], 6).tolist(), span)
-        write_json(result, output.json, "calibrate_gyroscope", {"calibration": p}, [input.gyr, input.acc])
+        logger.info(
+            "session %s: bias %s rad/s over %s", cal, np.round(est["bias_rad_s"], 6).tolist(), span
+        )
+        write_json(
+            result, output.json, "calibrate_gyroscope", {"calibration": p}, [input.gyr, input.acc]
+        )
         table = pl.DataFrame(
             {
                 "axis": list(AXES),
@@ -209,8 +277,9 @@ def run_gyroscope(input, output, params, wildcards, log) -> None:
             f"Gyroscope calibration: {cal}",
             [gt_table(table, "Gyroscope bias", f"session {cal}", decimals=6)],
             notes=[
-                f"Bias = mean rate over {span[0]:.2f}-{span[1]:.2f} s ({note}); drift = integral of "
-                f"the rate over the whole {duration:.1f} s log, before and after removing the bias "
+                f"Bias = mean rate over {span[0]:.2f}-{span[1]:.2f} s ({note}); drift = integral "
+                f"of the rate over the whole {duration:.1f} s log, before and after removing the "
+                "bias "
                 "(report Figures 4-9..4-12).",
             ],
             images=[Path(output.png).name],
@@ -286,7 +355,11 @@ def run_calibrate(input, output, params, wildcards, log) -> None:
         write_json(applied, output.applied, "calibrate", prov, inputs)
         logger.info(
             "%s/%s: %d samples at %.1f Hz; gyroscope %s; magnetometer calibration %s; gyro bias %s",
-            wildcards.session, wildcards.observer, frame.height, applied["grid"]["rate_hz"],
-            "present" if applied["gyro_present"] else "absent", applied["magnetometer"]["source"],
+            wildcards.session,
+            wildcards.observer,
+            frame.height,
+            applied["grid"]["rate_hz"],
+            "present" if applied["gyro_present"] else "absent",
+            applied["magnetometer"]["source"],
             applied["gyroscope"]["source"],
         )

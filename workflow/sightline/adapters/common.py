@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
 
 @contextmanager
@@ -16,7 +15,8 @@ def stage_log(log_files: Sequence[str], name: str) -> Iterator[logging.Logger]:
     Any exception raised in the block is logged (with its message, which names the file or
     key at fault) and re-raised so that Snakemake marks the job failed.
     """
-    logger = logging.getLogger(f"sightline.{name}")
+    # One logger per log file: jobs may run concurrently in threads of one process.
+    logger = logging.getLogger(f"sightline.{name}.{log_files[0] if log_files else id(log_files)}")
     logger.setLevel(logging.INFO)
     logger.propagate = False
     handler: logging.Handler

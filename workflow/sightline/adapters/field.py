@@ -27,7 +27,7 @@ from sightline import pairing as pr
 from sightline import pose as ps
 from sightline.adapters.common import stage_log
 from sightline.errors import SightlineError
-from sightline.geodesy import geodetic_to_enu
+from sightline.geodesy import geodetic_to_enu, surveyed_position_enu
 from sightline.provenance import provenance_record, write_json, write_parquet
 from sightline.report import field as fig
 from sightline.report.tables import gt_table, write_csv, write_html_page
@@ -70,6 +70,50 @@ def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str
     rec = provenance_record(stage, params, inputs)
     files = ", ".join(f"{p} (sha256 {h[:12]})" for p, h in rec["inputs"].items())
     return f"Produced by sightline {rec['version']}, rule {stage}, from {files}."
+
+
+# --------------------------------------------------------------------------------------------
+# rule-file helpers (input lists and the session.yaml values a stage reads)
+# --------------------------------------------------------------------------------------------
+
+
+def observer_files(inter: str, session: Any, name: str) -> list[str]:
+    """``<inter>/<session>/<observer>/<name>`` for every observer of ``session``, in order."""
+    return [f"{inter}/{session.id}/{o}/{name}" for o in session.observers()]
+
+
+def session_info(session: Any, *keys: str) -> dict[str, Any]:
+    """The session.yaml values a field stage reads (its ``params``: a change re-runs it).
+
+    Keys: ``surveyed`` and ``clock_offset_s`` ({observer: value}), ``mode`` (``pairing``,
+    default elapsed), ``tolerance_s`` (``pairing_tolerance_s``), or any top-level key.
+    """
+    spec = session.spec
+    obs = spec.get("observers", {})
+    info: dict[str, Any] = {"session": session.id, "observers": session.observers()}
+    for key in keys:
+        if key == "surveyed":
+            info[key] = {o: obs[o].get("surveyed") for o in sorted(obs)}
+        elif key == "clock_offset_s":
+            info[key] = {o: obs[o].get("clock_offset_s", 0) for o in sorted(obs)}
+        elif key == "mode":
+            info[key] = spec.get("pairing", "elapsed")
+        elif key == "tolerance_s":
+            info[key] = spec.get("pairing_tolerance_s")
+        else:
+            info[key] = spec.get(key)
+    return info
+
+
+def gps_static_paper(session: Any, paper_values_path: str | Path) -> dict[str, Any] | None:
+    """The report's values for a gps_static session: ``paper_ref: gps_static_on_marker.<i>``."""
+    ref = session.spec.get("paper_ref") or ""
+    name, _, index = ref.partition(".")
+    values = yaml.safe_load(Path(paper_values_path).read_text()) or {}
+    entries = (values.get("field_tests") or {}).get(name)
+    if isinstance(entries, list) and index.isdigit() and int(index) < len(entries):
+        return dict(entries[int(index)])
+    return None
 
 
 # --------------------------------------------------------------------------------------------
@@ -701,10 +745,21 @@ def run_summary(input, output, params, log) -> None:
                 for row in obs[s].iter_rows(named=True)
                 if row["mean_gps_lat_deg"] is not None and np.isfinite(row["mean_gps_lat_deg"])
             }
+            surveyed = {
+                row["observer"]: tuple(
+                    float(v)
+                    for v in surveyed_position_enu(
+                        row["surveyed_dist_m"], row["surveyed_bearing_deg"]
+                    )
+                )
+                for row in obs[s].iter_rows(named=True)
+                if has_truth and row["surveyed_dist_m"] is not None
+            }
             panels.append(
                 {
                     "session": s,
                     "observers": ob,
+                    "surveyed": surveyed,
                     "mean": mean,
                     "truth": (0.0, 0.0) if has_truth else None,
                     "abs_error_m": r.get("abs_error_m"),

@@ -19,8 +19,8 @@ import numpy as np
 import polars as pl
 
 from sightline.adapters.calibrate import COLUMNS
-from sightline.errors import LogError
 from sightline.adapters.common import stage_log
+from sightline.errors import LogError
 from sightline.fusion import fuse
 from sightline.pointing import mean_position, orientation_columns, resolve_declination
 from sightline.provenance import write_json, write_parquet
@@ -53,18 +53,25 @@ def run(input, output, params, wildcards, log) -> None:
         applied = json.loads(Path(input.applied).read_text())
         gps = pl.read_parquet(input.gps)
         pos = (
-            mean_position(gps["lat_deg"].to_numpy(), gps["lon_deg"].to_numpy(), gps["alt_m"].to_numpy())
+            mean_position(
+                gps["lat_deg"].to_numpy(), gps["lon_deg"].to_numpy(), gps["alt_m"].to_numpy()
+            )
             if gps.height
             else None
         )
         decl, decl_source = resolve_declination(
-            _get(params, "declination_deg"), pos, _get(params, "date"),
-            fusion.get("declination_fallback_deg"), where,
+            _get(params, "declination_deg"),
+            pos,
+            _get(params, "date"),
+            fusion.get("declination_fallback_deg"),
+            where,
         )
         has_gyro = bool(np.isfinite(gyr).any())
         still = applied.get("still_span_s")
         t0 = time.perf_counter()
-        res = fuse(t, gyr if has_gyro else None, acc, mag, fusion, decl, tuple(still) if still else None)
+        res = fuse(
+            t, gyr if has_gyro else None, acc, mag, fusion, decl, tuple(still) if still else None
+        )
         elapsed = time.perf_counter() - t0
         cols = orientation_columns(t, res.q, res.cov, axis)
         frame = pl.DataFrame(
@@ -108,7 +115,14 @@ def run(input, output, params, wildcards, log) -> None:
         logger.info(
             "%s/%s: %s over %d samples in %.3f s (gyroscope %s); declination %.2f deg (%s); "
             "mean azimuth %.2f, median sigma %.2f deg",
-            wildcards.session, wildcards.observer, fusion["method"], len(t), elapsed,
-            "used" if has_gyro else "absent", decl, decl_source,
-            info["summary"]["azimuth_circular_mean_deg"], info["summary"]["sigma_azimuth_median_deg"],
+            wildcards.session,
+            wildcards.observer,
+            fusion["method"],
+            len(t),
+            elapsed,
+            "used" if has_gyro else "absent",
+            decl,
+            decl_source,
+            info["summary"]["azimuth_circular_mean_deg"],
+            info["summary"]["sigma_azimuth_median_deg"],
         )

@@ -73,7 +73,9 @@ def load_trial(path: str | Path) -> Trial:
     )
 
 
-def orientation_errors(q_est: np.ndarray, q_true: np.ndarray, movement: np.ndarray) -> dict[str, float]:
+def orientation_errors(
+    q_est: np.ndarray, q_true: np.ndarray, movement: np.ndarray
+) -> dict[str, float]:
     """BROAD's RMS errors (degrees) of ``q_est`` against ``q_true`` over ``movement``.
 
     Returns ``total_rmse_deg``, ``heading_rmse_deg``, ``inclination_rmse_deg`` and ``n``
@@ -114,7 +116,8 @@ def prepare_input(trial: Trial, calibration: Mapping[str, Any]) -> dict[str, np.
     )
     if len(cols["t_s"]) != len(trial.t_s):
         raise SightlineError(
-            f"{trial.name}: the calibrate grid has {len(cols['t_s'])} samples, the trial {len(trial.t_s)}"
+            f"{trial.name}: the calibrate grid has {len(cols['t_s'])} samples, "
+            f"the trial {len(trial.t_s)}"
         )
     return {**cols, "still_span_s": applied["still_span_s"]}
 
@@ -250,7 +253,9 @@ def run_benchmark(
     return rows
 
 
-def _row(trial: str, method: str, err: Mapping[str, float], n: int, seconds: float) -> dict[str, Any]:
+def _row(
+    trial: str, method: str, err: Mapping[str, float], n: int, seconds: float
+) -> dict[str, Any]:
     return {
         "trial": trial,
         "method": method,
@@ -272,7 +277,12 @@ def mean_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 "method": method,
                 **{
                     k: float(np.mean([r[k] for r in sel]))
-                    for k in ("total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg", "samples_per_s")
+                    for k in (
+                        "total_rmse_deg",
+                        "heading_rmse_deg",
+                        "inclination_rmse_deg",
+                        "samples_per_s",
+                    )
                 },
             }
         )

@@ -104,11 +104,17 @@ def fuse(
         if not has_gyro:
             sig["sigma_gyro_rad_s"] = [float("nan")] * 3
         noise = EkfNoise(
-            tuple(sig["sigma_acc_mps2"]), tuple(sig["sigma_mag_uT"]),
+            tuple(sig["sigma_acc_mps2"]),
+            tuple(sig["sigma_mag_uT"]),
             tuple(np.nan_to_num(sig["sigma_gyro_rad_s"])),
         )
         q, cov, used = run_report_ekf(
-            t_s, g, acc, mag, noise, declination_deg,
+            t_s,
+            g,
+            acc,
+            mag,
+            noise,
+            declination_deg,
             nogyro_attitude_walk_rad_sqrt_s=p["nogyro_attitude_walk_rad_sqrt_s"],
             eps_reg=p["eps_reg"],
         )

@@ -153,8 +153,20 @@ def _solve4_spd(s, b, out, lo, y):
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def ekf_kernel(
-    t, gyr, acc, mag, use_gyro, decl_rad, var_acc, var_mag, var_gyro, walk_var_density, eps_reg,
-    q_out, cov_out, used,
+    t,
+    gyr,
+    acc,
+    mag,
+    use_gyro,
+    decl_rad,
+    var_acc,
+    var_mag,
+    var_gyro,
+    walk_var_density,
+    eps_reg,
+    q_out,
+    cov_out,
+    used,
 ):
     """Run the report's EKF over N samples (the compiled per-sample loop).
 
@@ -282,7 +294,13 @@ def ekf_kernel(
         zw, zx, zy, zz = measurement_quat(
             acc[k, 0], acc[k, 1], acc[k, 2], mag[k, 0], mag[k, 1], mag[k, 2], decl_rad, jac
         )
-        if k > k0 and math.isfinite(zw) and math.isfinite(zx) and math.isfinite(zy) and math.isfinite(zz):
+        if (
+            k > k0
+            and math.isfinite(zw)
+            and math.isfinite(zx)
+            and math.isfinite(zy)
+            and math.isfinite(zz)
+        ):
             sign = 1.0
             if zw * qw + zx * qx + zy * qy + zz * qz < 0.0:
                 sign = -1.0  # q and -q are the same rotation: take the one nearest x^-
@@ -408,10 +426,19 @@ def run_report_ekf(
     cov = np.empty((n, 3, 3))
     used = np.zeros(n, dtype=np.bool_)
     ekf_kernel(
-        t, g, a, m, use_gyro, math.radians(declination_deg),
+        t,
+        g,
+        a,
+        m,
+        use_gyro,
+        math.radians(declination_deg),
         np.square(np.asarray(noise.sigma_acc_mps2, float)),
         np.square(np.asarray(noise.sigma_mag_uT, float)),
         np.square(np.asarray(noise.sigma_gyro_rad_s, float)),
-        float(nogyro_attitude_walk_rad_sqrt_s) ** 2, float(eps_reg), q, cov, used,
+        float(nogyro_attitude_walk_rad_sqrt_s) ** 2,
+        float(eps_reg),
+        q,
+        cov,
+        used,
     )
     return q, cov, used

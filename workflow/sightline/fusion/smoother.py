@@ -10,25 +10,31 @@ Model
 Nominal state: the unit quaternion ``q`` (device -> ENU, true north) and the gyroscope bias
 ``b`` (rad/s, device axes). Error state ``dx = (dtheta, db)`` (6,) with
 ``q_true = exp(dtheta) * q`` (``dtheta`` a small rotation in ENU, rad) and ``b_true = b + db``.
+Noise is given as densities (process variance ``density^2 dt`` per step, measurement variance
+``density^2 / dt``) so that the result does not depend on the sampling rate.
 
 * Propagation with the bias-corrected gyroscope, ``q_k = q_{k-1} * exp((omega_k - b) dt)``;
-  ``F = [[I, -R(q_k) dt], [0, I]]``; process noise ``sigma_gyro^2 dt I`` (angle random walk)
-  on ``dtheta`` and ``sigma_bias^2 dt I`` (rate random walk) on ``db``.
-* Accelerometer (gravity direction): with ``a_e = R(q) a/|a|``, the residual ``(e_U - a_e)``
-  east and north components, ``H = -[a_e x]`` rows 0 and 1; standard deviation
-  ``sigma_acc_rad`` (direction, rad). **Linear-acceleration gating**: the update is skipped when
-  ``| |a| - g_ref |`` exceeds ``acc_gate_mps2``, and its variance grows with that deviation.
+  ``F = [[I, -R(q_k) dt], [0, I]]``; angle random walk on ``dtheta``, rate random walk on
+  ``db``.
+* Accelerometer (gravity direction): with ``a_e = R(q) a/|a|``, the east and north components
+  of ``e_U - a_e = -[a_e x] dtheta``. **Linear-acceleration gating**: skipped when
+  ``| |a| - g_ref |`` exceeds ``acc_gate_mps2`` (shocks); below, linear acceleration is noise
+  (optionally inflated with the deviation), which the smoother averages out.
 * Magnetometer (heading only): the azimuth of the horizontal part of ``R(q) m`` must equal the
-  declination (magnetic north's true azimuth); standard deviation ``sigma_heading_rad``. With
-  ``mag_tilt_coupling`` the full linearisation (which also couples tilt) is used, otherwise
-  only the heading error state is observed. **Magnetic-disturbance gating**: the update is
-  skipped when ``| |m| - m_ref |`` exceeds ``mag_norm_gate_uT`` or the dip angle differs from
-  ``dip_ref`` by more than ``mag_dip_gate_rad``.
-* Without a gyroscope the propagation is a random walk of the attitude (density
-  ``sigma_gyro`` then meaning rad/sqrt(s)) and the bias states are frozen.
+  declination (magnetic north's true azimuth). With ``mag_tilt_coupling`` the full
+  linearisation (the dip couples tilt errors into heading) is used, otherwise only the heading
+  error state is observed. **Magnetic-disturbance gating**: per sample on ``| |m| - m_ref |``
+  and the dip deviation; in the second pass on their window means under the first pass's
+  orientation (:func:`_gate_mask`).
+* Passes (``two_pass``): a forward pass; the magnetometer delay behind the gyroscope
+  (:func:`estimate_mag_lag`) and the disturbance mask from it; a forward + RTS pass; and, when
+  a rejected span is explained by a constant offset in device axes (an attached magnet,
+  :func:`compensate_sensor_fixed_spans`), a third pass with that span corrected.
+* Without a gyroscope the propagation is a random walk of the attitude
+  (``nogyro_attitude_walk_rad_sqrt_s``) and the bias states are frozen.
 
-The covariance of the gyro bias and attitude is propagated with the structure of ``F``
-exploited; covariances are stored packed (21 numbers per 6 x 6) for the backward pass.
+The covariance is propagated with the structure of ``F`` exploited; covariances are stored
+packed (21 numbers per 6 x 6) for the backward pass.
 """
 
 from __future__ import annotations
@@ -39,7 +45,16 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from sightline.fusion.quatmath import FASTMATH, qexp, qlog, qmatrix, qmul, qnormalize, qrot, triad_quat
+from sightline.fusion.quatmath import (
+    FASTMATH,
+    qexp,
+    qlog,
+    qmatrix,
+    qmul,
+    qnormalize,
+    qrot,
+    triad_quat,
+)
 
 # packed upper-triangle index of a symmetric 6 x 6 matrix
 _PACK = np.zeros((6, 6), dtype=np.int64)
@@ -155,10 +170,35 @@ def _update(p, hrow0, hrow1, nrows, y0, y1, r0, dx, ph0, ph1, k0, k1):
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def forward_kernel(
-    t, gyr, acc, mag, mag_ok, use_gyro, decl_rad, q0, b0, p0,
-    gyro_var_density, bias_var_density, acc_var_density, acc_gate, acc_dev_var_density, g_ref,
-    heading_var_density, mag_norm_gate, mag_dip_gate, m_ref, dip_ref, tilt_coupling,
-    q_plus, b_plus, q_minus, pp_plus, pp_minus, idx, flags,
+    t,
+    gyr,
+    acc,
+    mag,
+    mag_ok,
+    use_gyro,
+    decl_rad,
+    q0,
+    b0,
+    p0,
+    gyro_var_density,
+    bias_var_density,
+    acc_var_density,
+    acc_gate,
+    acc_dev_var_density,
+    g_ref,
+    heading_var_density,
+    mag_norm_gate,
+    mag_dip_gate,
+    m_ref,
+    dip_ref,
+    tilt_coupling,
+    q_plus,
+    b_plus,
+    q_minus,
+    pp_plus,
+    pp_minus,
+    idx,
+    flags,
 ):
     """Forward error-state Kalman filter over N samples (see the module docstring).
 
@@ -564,6 +604,7 @@ def _gate_mask(
     sd = uniform_filter1d(dd, w, mode="nearest")
 
     def robust_sigma(x: np.ndarray) -> float:
+        x = x[::4]  # every 4th sample: the window means are smooth
         return float(1.4826 * np.median(np.abs(x - np.median(x))))
 
     gate_n = max(params.mag_norm_gate_mean_uT, params.mag_gate_mad_factor * robust_sigma(sn))
@@ -589,10 +630,10 @@ def compensate_sensor_fixed_spans(
     A magnet or iron moving with the device (an attached magnet, a phone case) adds a
     constant vector ``b`` in device axes for as long as it is there. Each run of samples that
     fail the disturbance test of :func:`_gate_mask` under ``q`` (before widening; runs closer
-    than the test window merged) lasting at least ``mag_span_min_s`` is a span; ``b`` is the median of
-    ``m_k - R(q_k)^T m_enu`` over it, with ``m_enu`` the median field in ENU over the accepted
-    samples (``mag_ok``). The span is re-admitted with ``m - b`` when the device turned enough
-    during it for ``b`` not to absorb heading (``1 - |mean R^T m_enu| / |m_enu|`` at least
+    than the test window merged) lasting at least ``mag_span_min_s`` is a span; ``b`` is the
+    median of ``m_k - R(q_k)^T m_enu`` over it, with ``m_enu`` the median field in ENU over the
+    accepted samples (``mag_ok``). The span is re-admitted with ``m - b`` when the device turned
+    enough during it for ``b`` not to absorb heading (``1 - |mean R^T m_enu| / |m_enu|`` at least
     ``mag_span_min_spread``) and the corrected field passes the disturbance test of
     :func:`_gate_mask` on 80 % of the span with a median residual ``|R (m - b) - m_enu|`` at
     most twice that of the accepted samples (or ``mag_norm_gate_mean_uT``): an offset fixed in
@@ -604,10 +645,6 @@ def compensate_sensor_fixed_spans(
     good = mag_ok & np.isfinite(mag).all(axis=1)
     if good.sum() < 10:
         return mag, mag_ok, spans
-    rot = _matrices(q)  # (N, 3, 3) device -> ENU
-    enu_good = np.einsum("nij,nj->ni", rot[good], mag[good])
-    m_enu = np.median(enu_good, axis=0)
-    resid_good = float(np.median(np.linalg.norm(enu_good - m_enu, axis=1)))
     _, core_ok, _ = _gate_mask(q, mag, refs, params, dt)
     bad = ~core_ok & np.isfinite(mag).all(axis=1)
     w = max(1, int(round(params.mag_gate_window_s / dt)))
@@ -618,20 +655,28 @@ def compensate_sensor_fixed_spans(
             runs[-1][1] = stop
         else:
             runs.append([start, stop])
+    min_len = max(2, int(round(params.mag_span_min_s / dt)))
+    runs = [r for r in runs if r[1] - r[0] >= min_len]
+    if not runs:
+        return mag, mag_ok, spans
+    idx = np.flatnonzero(good)[::4]  # the reference field from every 4th accepted sample
+    enu_good = np.einsum("nij,nj->ni", _matrices(q[idx]), mag[idx])
+    m_enu = np.median(enu_good, axis=0)
+    resid_good = float(np.median(np.linalg.norm(enu_good - m_enu, axis=1)))
     out = mag.copy()
     ok_new = mag_ok.copy()
-    min_len = max(2, int(round(params.mag_span_min_s / dt)))
     for start, stop in runs:
-        if stop - start < min_len:
-            continue
         sl = slice(start, stop)
-        pred = np.einsum("nji,j->ni", rot[sl], m_enu)  # R^T m_enu
+        rot = _matrices(q[sl])  # (n, 3, 3) device -> ENU
+        pred = np.einsum("nji,j->ni", rot, m_enu)  # R^T m_enu
         offset = np.median(mag[sl] - pred, axis=0)
         spread = float(1.0 - np.linalg.norm((pred / np.linalg.norm(m_enu)).mean(axis=0)))
         corrected = mag[sl] - offset
         ok_span, raw_span, _ = _gate_mask(q[sl], corrected, refs, params, dt)
         frac = float(np.mean(raw_span))
-        resid = float(np.median(np.linalg.norm(np.einsum("nij,nj->ni", rot[sl], corrected) - m_enu, axis=1)))
+        resid = float(
+            np.median(np.linalg.norm(np.einsum("nij,nj->ni", rot, corrected) - m_enu, axis=1))
+        )
         accepted = (
             spread >= params.mag_span_min_spread
             and frac >= 0.8
@@ -665,9 +710,11 @@ def _matrices(q: np.ndarray) -> np.ndarray:
 def _rotate_up(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Up (ENU z) component of ``R(q) v`` for (N, 4) and (N, 3)."""
     w, x, y, z = q.T
-    return 2 * (x * z - w * y) * v[:, 0] + 2 * (y * z + w * x) * v[:, 1] + (
-        1 - 2 * (x * x + y * y)
-    ) * v[:, 2]
+    return (
+        2 * (x * z - w * y) * v[:, 0]
+        + 2 * (y * z + w * x) * v[:, 1]
+        + (1 - 2 * (x * x + y * y)) * v[:, 2]
+    )
 
 
 def _one_pass(t, g, a, m, mag_ok, use_gyro, decl, q0, b0, p0, params, refs, use_mag, smooth=True):
@@ -680,20 +727,43 @@ def _one_pass(t, g, a, m, mag_ok, use_gyro, decl, q0, b0, p0, params, refs, use_
     flags = np.zeros(n, dtype=np.int8)
     walk = params.gyro_noise_rad_s_sqrt_hz if use_gyro else params.nogyro_attitude_walk_rad_sqrt_s
     forward_kernel(
-        t, g, a, m, mag_ok, use_gyro, decl, q0, b0, p0,
-        walk**2, params.gyro_bias_rw_rad_s2_sqrt_hz**2 if use_gyro else 0.0,
-        params.acc_noise_rad_sqrt_s**2, params.acc_gate_mps2,
-        params.acc_deviation_noise_rad_sqrt_s_per_mps2**2, refs["g_ref_mps2"],
-        math.radians(params.heading_noise_deg_sqrt_s) ** 2, params.mag_norm_gate_uT,
-        math.radians(params.mag_dip_gate_deg), refs["m_ref_uT"] if use_mag else 0.0,
-        math.radians(refs["dip_ref_deg"]) if use_mag else 0.0, params.mag_tilt_coupling,
-        q_plus, b_plus, q_minus, pp_plus, pp_minus, _PACK, flags,
+        t,
+        g,
+        a,
+        m,
+        mag_ok,
+        use_gyro,
+        decl,
+        q0,
+        b0,
+        p0,
+        walk**2,
+        params.gyro_bias_rw_rad_s2_sqrt_hz**2 if use_gyro else 0.0,
+        params.acc_noise_rad_sqrt_s**2,
+        params.acc_gate_mps2,
+        params.acc_deviation_noise_rad_sqrt_s_per_mps2**2,
+        refs["g_ref_mps2"],
+        math.radians(params.heading_noise_deg_sqrt_s) ** 2,
+        params.mag_norm_gate_uT,
+        math.radians(params.mag_dip_gate_deg),
+        refs["m_ref_uT"] if use_mag else 0.0,
+        math.radians(refs["dip_ref_deg"]) if use_mag else 0.0,
+        params.mag_tilt_coupling,
+        q_plus,
+        b_plus,
+        q_minus,
+        pp_plus,
+        pp_minus,
+        _PACK,
+        flags,
     )
     if smooth and params.smooth and n > 1:
         q_s = np.empty((n, 4))
         b_s = np.empty((n, 3))
         cov = np.empty((n, 3, 3))
-        backward_kernel(t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, _PACK, q_s, b_s, cov)
+        backward_kernel(
+            t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, _PACK, q_s, b_s, cov
+        )
         return q_s, b_s, cov, flags
     return q_plus, b_plus, pp_plus[:, _PACK[:3, :3]], flags
 

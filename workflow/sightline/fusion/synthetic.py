@@ -32,7 +32,7 @@ class SyntheticRecording:
 
 
 def trajectory(kind: str, t: np.ndarray, q0: np.ndarray, rate_rad_s: float) -> np.ndarray:
-    """True orientations (N, 4): ``static``, ``constant_rate`` (about device z, then x) or ``wobble``."""
+    """True orientations (N, 4): ``static``, ``constant_rate`` (fixed axis) or ``wobble``."""
     if kind == "static":
         return np.tile(normalize(q0), (len(t), 1))
     if kind == "constant_rate":
@@ -92,7 +92,9 @@ def simulate(
     if disturbance_uT is not None:
         sel = (t >= disturbance_span_s[0]) & (t < disturbance_span_s[1])
         d = np.asarray(disturbance_uT, float)
-        mag[sel] += d if disturbance_frame == "device" else rotate(qc[sel], np.tile(d, (sel.sum(), 1)))
+        mag[sel] += (
+            d if disturbance_frame == "device" else rotate(qc[sel], np.tile(d, (sel.sum(), 1)))
+        )
     if mag_delay_s:
         mag = np.stack([np.interp(t - mag_delay_s, t, mag[:, i]) for i in range(3)], 1)
     mag = mag + rng.normal(scale=sigma_mag_uT, size=mag.shape)

@@ -154,6 +154,7 @@ def overview_figure(path: str | Path, sessions: Sequence[Mapping[str, Any]]) -> 
     """Map-like overview: one panel per session, same scale, ENU about each target.
 
     Each entry: ``session``, ``observers`` {o: (east, north)} mean GPS positions,
+    ``surveyed`` {o: (east, north)} tape-measure positions (hollow markers) or absent,
     ``mean`` (east, north) of the 2-D intersections, ``truth`` (east, north) or None,
     ``abs_error_m``.
     """
@@ -176,6 +177,10 @@ def overview_figure(path: str | Path, sessions: Sequence[Mapping[str, Any]]) -> 
             c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
             ax.plot(*xy, "o", color=c, ms=7)
             ax.annotate(o, xy, textcoords="offset points", xytext=(4, 4), fontsize=8)
+            sv = (s.get("surveyed") or {}).get(o)
+            if sv is not None and np.all(np.isfinite(sv)):
+                ax.plot(*sv, "o", mfc="none", mec=c, ms=9, mew=1.5)
+                ax.plot([sv[0], xy[0]], [sv[1], xy[1]], ":", color=c, lw=1.0)
             if mean is not None and np.all(np.isfinite(mean)):
                 ax.plot([xy[0], mean[0]], [xy[1], mean[1]], "-", color=c, lw=0.8)
         if mean is not None and np.all(np.isfinite(mean)):
@@ -193,7 +198,11 @@ def overview_figure(path: str | Path, sessions: Sequence[Mapping[str, Any]]) -> 
         ax.set_visible(False)
     fig.supxlabel("east of the target (m)")
     fig.supylabel("north of the target (m)")
-    fig.suptitle("Field tests: observers (mean GPS), mean 2-D intersection (white), truth (star)")
+    fig.suptitle(
+        "Field tests: observers' mean GPS (filled) and surveyed (hollow) positions, "
+        "mean 2-D intersection (white), truth (star)",
+        fontsize=10,
+    )
     return save_figure(fig, path)
 
 
@@ -205,7 +214,7 @@ def gps_static_figure(
     confidence: float,
 ) -> Path:
     """GPS fixes on a surveyed marker (Figures 6-2/6-3): ENU about the marker, metres."""
-    fig, ax = new_figure(6.0, 5.6)
+    fig, ax = new_figure(6.0, 5.6, layout="constrained")
     ax.plot(fixes_en[:, 0], fixes_en[:, 1], ".", color="tab:blue", ms=5, label="GPS fixes")
     m = (stats.get("offset_e_m", np.nan), stats.get("offset_n_m", np.nan))
     ax.plot(*m, "o", color="white", mec="black", ms=8, label="mean fix")

@@ -2,8 +2,8 @@
 
 The page is plain HTML with relative links (opens offline, no scripts, no external resources).
 Files are grouped by their top-level folder under ``reports/`` in a fixed order (validation,
-simulations, field_tests, sessions, calibration, benchmarks, paper_comparison, then any other
-folder alphabetically); top-level files join the group their name starts with (e.g.
+simulations, field_tests, sessions, calibration, gps_static, benchmarks, paper_comparison, then
+any other folder alphabetically); top-level files join the group their name starts with (e.g.
 ``paper_comparison.html``) or "other". Within a group, files sharing a folder and a stem
 (``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as thumbnails. The listing is
 sorted, so the same files give the same bytes.
@@ -26,6 +26,7 @@ GROUP_ORDER = (
     "field_tests",
     "sessions",
     "calibration",
+    "gps_static",
     "benchmarks",
     "paper_comparison",
 )
@@ -35,6 +36,7 @@ GROUP_TITLES = {
     "field_tests": "Field tests",
     "sessions": "Sessions (log validation)",
     "calibration": "Calibration",
+    "gps_static": "GPS on a survey marker",
     "benchmarks": "Benchmarks",
     "paper_comparison": "Comparison with the reference report",
     "other": "Other reports",
@@ -211,6 +213,15 @@ def render_index(
         body.append("</ul>")
     if not groups:
         body.append('<p class="note">No reports yet.</p>')
+    else:
+        body.append(
+            '<p class="toc">'
+            + " · ".join(
+                f'<a href="#{html.escape(g)}">{html.escape(GROUP_TITLES.get(g, g))}</a>'
+                for g in groups
+            )
+            + "</p>"
+        )
     for group, entries in groups.items():
         body.append(
             f'<h2 id="{html.escape(group)}">{html.escape(GROUP_TITLES.get(group, group))}</h2>'
