@@ -25,7 +25,7 @@ def stage_log(log_files: Sequence[str], name: str) -> Iterator[logging.Logger]:
         handler = logging.FileHandler(log_files[0], mode="w")
     else:
         handler = logging.NullHandler()
-    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    handler.setFormatter(logging.Formatter(f"%(levelname)s sightline.{name}: %(message)s"))
     logger.addHandler(handler)
     try:
         yield logger
