@@ -132,6 +132,25 @@ def _r2(x: np.ndarray, y: np.ndarray) -> float:
 # --------------------------------------------------------------------------------------------
 
 
+def _max_distance_spread(df: pl.DataFrame, variant: str) -> float:
+    """Largest relative spread (max - min) / mean of the mean radial error over distances.
+
+    Taken per intersection angle for one noise ``variant``, over angles of 30-150 deg: how far
+    an error component is from being independent of distance.
+    """
+    spread = (
+        df.filter(pl.col("variant") == variant)
+        .group_by("angle_deg")
+        .agg(
+            (
+                (pl.col("mean_radial_m").max() - pl.col("mean_radial_m").min())
+                / pl.col("mean_radial_m").mean()
+            ).alias("s")
+        )
+    )
+    return float(spread.filter(pl.col("angle_deg").is_between(30, 150))["s"].max())
+
+
 def _rows_511(r: _Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
     sec, src = "5.1.1", "simulations/mc2d_static.csv"
     st = df.filter(pl.col("variant") == "static").row(0, named=True)
@@ -405,13 +424,7 @@ def _rows_513(r: _Rows, sw: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
             source=src,
         )
     po = sw.filter(pl.col("variant") == "position_only")
-    spread = po.group_by("angle_deg").agg(
-        (
-            (pl.col("mean_radial_m").max() - pl.col("mean_radial_m").min())
-            / pl.col("mean_radial_m").mean()
-        ).alias("s")
-    )
-    s = float(spread.filter((pl.col("angle_deg") >= 30) & (pl.col("angle_deg") <= 150))["s"].max())
+    s = _max_distance_spread(sw, "position_only")
     t = tol["independence_rel_tolerance"]
     r.finding(
         sec,
@@ -777,13 +790,7 @@ def _rows_523(r: _Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
             source=src,
         )
     loc = df.filter(pl.col("variant") == "location_only")
-    sp = loc.group_by("angle_deg").agg(
-        (
-            (pl.col("mean_radial_m").max() - pl.col("mean_radial_m").min())
-            / pl.col("mean_radial_m").mean()
-        ).alias("s")
-    )
-    s = float(sp.filter((pl.col("angle_deg") >= 30) & (pl.col("angle_deg") <= 150))["s"].max())
+    s = _max_distance_spread(df, "location_only")
     t = tol["independence_rel_tolerance"]
     r.finding(
         sec,
