@@ -105,7 +105,17 @@ def test_index_must_live_in_reports_dir(tmp_path):
 def test_adapter(tmp_path):
     make_reports(tmp_path)
     out = tmp_path / "index.html"
-    params = SimpleNamespace(failed_sessions={})
+    params = SimpleNamespace(failed_sessions={}, simulated_sessions=["sim_a"])
     index_adapter.run([], [str(out)], params, [str(tmp_path / "index.log")])
     assert 'href="simulations/mc_2d.html"' in out.read_text()
+    assert "<code>sim_a</code>" in out.read_text()
     assert "wrote" in (tmp_path / "index.log").read_text()
+
+
+def test_index_names_simulated_sessions(tmp_path):
+    make_reports(tmp_path)
+    text = write_index(tmp_path, tmp_path / "index.html", None, ["sim_b", "sim_a"]).read_text()
+    assert "Simulated data" in text
+    assert text.index("<code>sim_a</code>") < text.index("<code>sim_b</code>")
+    plain = write_index(tmp_path, tmp_path / "index.html").read_text()
+    assert "Simulated data" not in plain

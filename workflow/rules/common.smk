@@ -34,6 +34,11 @@ def failed_sessions():
     return {s.id: s.error for s in SESSIONS.values() if not s.ok}
 
 
+def simulated_sessions():
+    """Ids of sessions whose session.yaml marks them `simulated: true`, sorted."""
+    return sorted(s.id for s in SESSIONS.values() if s.ok and s.spec.get("simulated"))
+
+
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
     return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]

@@ -15,6 +15,7 @@ rule index:
         f"{INTER}/logs/report/index.log",
     params:
         failed_sessions=lambda wildcards: failed_sessions(),
+        simulated_sessions=lambda wildcards: simulated_sessions(),
     run:
         index_adapter.run(input, output, params, log)
 

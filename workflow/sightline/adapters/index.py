@@ -15,5 +15,10 @@ def run(input, output, params, log) -> None:
         if missing:  # cannot happen under snakemake; guards direct calls
             logger.warning("inputs missing: %s", ", ".join(missing))
         reports_dir = Path(output[0]).parent
-        path = write_index(reports_dir, output[0], dict(params.failed_sessions or {}))
+        path = write_index(
+            reports_dir,
+            output[0],
+            dict(params.failed_sessions or {}),
+            list(params.simulated_sessions or []),
+        )
         logger.info("wrote %s listing the reports under %s", path, reports_dir)

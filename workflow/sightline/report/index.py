@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import html
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from urllib.parse import quote
@@ -193,9 +193,14 @@ def _plural(n: int, word: str) -> str:
 def render_index(
     groups: Mapping[str, list[Entry]],
     failed_sessions: Mapping[str, str] | None = None,
+    simulated_sessions: Sequence[str] = (),
     title: str = "Sightline reports",
 ) -> str:
-    """The index page's HTML text (deterministic for the same groups and failures)."""
+    """The index page's HTML text (deterministic for the same groups and failures).
+
+    ``simulated_sessions`` (ids of sessions marked ``simulated: true``) are named in a notice
+    at the top: their results come from simulated stand-in recordings, not real ones.
+    """
     n_files = sum(len(e.files) for entries in groups.values() for e in entries)
     body = [
         f"<h1>{html.escape(title)}</h1>",
@@ -204,6 +209,15 @@ def render_index(
         f"pages with a CSV twin "
         f"(machine-readable); figures are PNG. Built by sightline {html.escape(__version__)}.</p>",
     ]
+    if simulated_sessions:
+        names = ", ".join(f"<code>{html.escape(s)}</code>" for s in sorted(simulated_sessions))
+        body.append(
+            '<p class="note"><strong>Simulated data.</strong> These sessions are simulated '
+            "stand-in recordings (made by <code>sightline simulate</code> from the reference "
+            "report's geometry and error figures; the report's own recordings are not public): "
+            f"{names}. Their field-test results show how the pipeline behaves on report-like "
+            "data; they are not measurements of real phones.</p>"
+        )
     if failed_sessions:
         body.append("<h2>Sessions that could not be used</h2><ul>")
         body += [
@@ -241,6 +255,7 @@ def write_index(
     reports_dir: str | Path,
     out_path: str | Path,
     failed_sessions: Mapping[str, str] | None = None,
+    simulated_sessions: Sequence[str] = (),
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
@@ -251,5 +266,5 @@ def write_index(
         raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
     groups = collect_reports(reports_dir, exclude=[out_path])
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(render_index(groups, failed_sessions))
+    out_path.write_text(render_index(groups, failed_sessions, simulated_sessions))
     return out_path
