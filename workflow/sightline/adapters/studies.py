@@ -220,33 +220,25 @@ def run_angle_sweep_2d(input, output, params, log) -> None:  # noqa: A002
         df = mc2d.angle_sweep_2d(p)
         write_parquet(df, output.parquet, "angle_sweep_2d", p, _inputs(input))
         write_csv(df, output.csv)
-        lab = ("angle between observers, deg", "mean radial error, m")
-        for variant, path, fig in (
-            ("both", output.fig_both, "5-19"),
-            ("position_only", output.fig_position, "5-20"),
-            ("orientation_only", output.fig_orientation, "5-21"),
-        ):
-            plots.sweep_lines(
-                df.filter(pl.col("variant") == variant),
-                "angle_deg",
-                "distance_m",
-                "mean_radial_m",
-                path,
-                f"Mean radial error, {variant.replace('_', ' ')} (Fig. {fig})",
-                *lab,
-            )
-        d0 = float(df["distance_m"].min())
-        pos = df.filter((pl.col("variant") == "position_only") & (pl.col("distance_m") == d0))
-        plots.sweep_lines(
-            df.filter(pl.col("variant") == "orientation_only"),
-            "angle_deg",
+        plots.variant_sweep_figures(
+            df,
             "distance_m",
-            "mean_radial_m",
-            output.fig_compare,
-            "Only position error (bold) and only orientation error (Fig. 5-22)",
-            *lab,
-            extra=pos,
-            extra_label=f"position error only ({d0:g} m)",
+            [
+                (v, path, f"Mean radial error, {v.replace('_', ' ')} (Fig. {fig})")
+                for v, path, fig in (
+                    ("both", output.fig_both, "5-19"),
+                    ("position_only", output.fig_position, "5-20"),
+                    ("orientation_only", output.fig_orientation, "5-21"),
+                )
+            ],
+            (
+                "orientation_only",
+                "position_only",
+                output.fig_compare,
+                "Only position error (bold) and only orientation error (Fig. 5-22)",
+                "position error only",
+            ),
+            "angle between observers, deg",
         )
         show = df.filter(
             pl.col("angle_deg").is_in([30.0, 60.0, 90.0, 120.0, 150.0])
@@ -483,33 +475,25 @@ def run_mc3d_moving(input, output, params, log) -> None:  # noqa: A002
         df = mc3d.mc3d_moving(p)
         write_parquet(df, output.parquet, "mc3d_moving", p, _inputs(input))
         write_csv(df, output.csv)
-        lab = ("angle between observers (intersection angle), deg", "mean radial error, m")
-        for variant, path, fig in (
-            ("both", output.fig_both, "5-59"),
-            ("location_only", output.fig_location, "5-60"),
-            ("orientation_only", output.fig_orientation, "5-61"),
-        ):
-            plots.sweep_lines(
-                df.filter(pl.col("variant") == variant).rename({"radius_m": "distance_m"}),
-                "angle_deg",
-                "distance_m",
-                "mean_radial_m",
-                path,
-                f"3-D moving observers, {variant.replace('_', ' ')} (Fig. {fig})",
-                *lab,
-            )
-        r0 = float(df["radius_m"].min())
-        loc = df.filter((pl.col("variant") == "location_only") & (pl.col("radius_m") == r0))
-        plots.sweep_lines(
-            df.filter(pl.col("variant") == "both").rename({"radius_m": "distance_m"}),
-            "angle_deg",
-            "distance_m",
-            "mean_radial_m",
-            output.fig_bounds,
-            "Location-error lower bound (bold) on the full error (Fig. 5-62)",
-            *lab,
-            extra=loc,
-            extra_label=f"location error only ({r0:g} m)",
+        plots.variant_sweep_figures(
+            df,
+            "radius_m",
+            [
+                (v, path, f"3-D moving observers, {v.replace('_', ' ')} (Fig. {fig})")
+                for v, path, fig in (
+                    ("both", output.fig_both, "5-59"),
+                    ("location_only", output.fig_location, "5-60"),
+                    ("orientation_only", output.fig_orientation, "5-61"),
+                )
+            ],
+            (
+                "both",
+                "location_only",
+                output.fig_bounds,
+                "Location-error lower bound (bold) on the full error (Fig. 5-62)",
+                "location error only",
+            ),
+            "angle between observers (intersection angle), deg",
         )
         show = df.filter(pl.col("angle_deg").is_in([30.0, 60.0, 90.0, 120.0, 150.0])).select(
             "variant", "radius_m", "angle_deg", *_RADIAL, "crlb_mean_radial_m", "crlb_rmse_m"

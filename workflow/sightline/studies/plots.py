@@ -7,6 +7,7 @@ estimator at the bound (dashed); on RMS plots as the RMSE bound itself.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -147,6 +148,58 @@ def sweep_lines(
     ax.set_title(title)
     ax.legend(fontsize=7, ncol=2)
     return save_figure(fig, path)
+
+
+def variant_sweep_figures(
+    df: pl.DataFrame,
+    distance: str,
+    variants: Sequence[tuple[str, str | Path, str]],
+    compare: tuple[str, str, str | Path, str, str],
+    xlabel: str,
+) -> None:
+    """Mean radial error vs intersection angle, one figure per noise variant, plus a comparison.
+
+    The figure family of Figures 5-19..5-22 (2-D sweep) and 5-59..5-62 (3-D moving observers).
+
+    Parameters
+    ----------
+    df : DataFrame
+        Columns ``variant``, ``angle_deg``, ``distance`` (m), ``mean_radial_m`` and
+        ``crlb_mean_radial_m``.
+    distance : str
+        Name of the distance column (``distance_m`` or ``radius_m``).
+    variants : sequence of (variant, path, title)
+        One figure each: a line per distance.
+    compare : (base_variant, overlay_variant, path, title, overlay_label)
+        The base variant's lines with the overlay variant at the smallest distance in bold.
+    xlabel : str
+        Label of the angle axis.
+    """
+    d = df.rename({distance: "distance_m"}) if distance != "distance_m" else df
+    labels = (xlabel, "mean radial error, m")
+    for variant, path, title in variants:
+        sweep_lines(
+            d.filter(pl.col("variant") == variant),
+            "angle_deg",
+            "distance_m",
+            "mean_radial_m",
+            path,
+            title,
+            *labels,
+        )
+    base, overlay, path, title, overlay_label = compare
+    d0 = float(d["distance_m"].min())
+    sweep_lines(
+        d.filter(pl.col("variant") == base),
+        "angle_deg",
+        "distance_m",
+        "mean_radial_m",
+        path,
+        title,
+        *labels,
+        extra=d.filter((pl.col("variant") == overlay) & (pl.col("distance_m") == d0)),
+        extra_label=f"{overlay_label} ({d0:g} m)",
+    )
 
 
 def heatmap(
