@@ -77,6 +77,20 @@ class _Rows:
             }
         )
 
+    def linear(
+        self, section: str, quantity: str, x: Any, y: Any, r2min: float, source: str
+    ) -> None:
+        """Finding "grows linearly": the R^2 of a straight-line fit of ``y`` on ``x``."""
+        v = _r2(np.asarray(x), np.asarray(y))
+        self.finding(
+            section, quantity, v, v >= r2min, r2min, f"criterion: R^2 >= {r2min}", source=source
+        )
+
+    def near_zero(self, section: str, quantity: str, value: float, source: str) -> None:
+        """Finding "stays constant (zero)": ``value`` below 1e-6 m."""
+        v = float(value)
+        self.finding(section, quantity, v, v < 1e-6, 1e-6, "criterion: ~0", unit="m", source=source)
+
     def finding(
         self,
         section: str,
@@ -654,39 +668,27 @@ def _rows_522(r: _Rows, df: pl.DataFrame, tol: Mapping) -> None:
         sweep(s) for s in ("xy_position_m", "z_position_m", "yaw_deg", "pitch_deg")
     )
     if xy.height:
-        v = _r2(xy["level"].to_numpy(), xy["rms_x_m"].to_numpy())
-        r.finding(
+        r.linear(
             sec,
             "xy position noise: x and y RMS grow linearly (R^2 of a line)",
-            v,
-            v >= r2min,
+            xy["level"],
+            xy["rms_x_m"],
             r2min,
-            f"criterion: R^2 >= {r2min}",
-            source=src,
+            src,
         )
-        v = float(xy["rms_z_m"].max())
-        r.finding(
-            sec,
-            "xy position noise: z RMS constant (max z RMS)",
-            v,
-            v < 1e-6,
-            1e-6,
-            "criterion: ~0",
-            unit="m",
-            source=src,
+        r.near_zero(
+            sec, "xy position noise: z RMS constant (max z RMS)", float(xy["rms_z_m"].max()), src
         )
     if zz.height and xy.height:
         sz = np.polyfit(zz["level"], zz["rms_z_m"], 1)[0]
         sxy = np.polyfit(xy["level"], xy["rms_x_m"], 1)[0]
-        v = _r2(zz["level"].to_numpy(), zz["rms_z_m"].to_numpy())
-        r.finding(
+        r.linear(
             sec,
             "z position noise: z RMS grows linearly (R^2)",
-            v,
-            v >= r2min,
+            zz["level"],
+            zz["rms_z_m"],
             r2min,
-            f"criterion: R^2 >= {r2min}",
-            source=src,
+            src,
         )
         r.finding(
             sec,
@@ -699,49 +701,30 @@ def _rows_522(r: _Rows, df: pl.DataFrame, tol: Mapping) -> None:
             unit="ratio",
             source=src,
         )
-        v = float(max(zz["rms_x_m"].max(), zz["rms_y_m"].max()))
-        r.finding(
+        r.near_zero(
             sec,
             "z position noise: x and y RMS constant (max)",
-            v,
-            v < 1e-6,
-            1e-6,
-            "criterion: ~0",
-            unit="m",
-            source=src,
+            float(max(zz["rms_x_m"].max(), zz["rms_y_m"].max())),
+            src,
         )
     if yaw.height:
-        v = _r2(yaw["level"].to_numpy(), yaw["rms_x_m"].to_numpy())
-        r.finding(
+        r.linear(
             sec,
             "yaw noise: x and y RMS grow linearly (R^2)",
-            v,
-            v >= r2min,
+            yaw["level"],
+            yaw["rms_x_m"],
             r2min,
-            f"criterion: R^2 >= {r2min}",
-            source=src,
+            src,
         )
-        v = float(yaw["rms_z_m"].max())
-        r.finding(
-            sec,
-            "yaw noise: z RMS constant (max z RMS)",
-            v,
-            v < 1e-6,
-            1e-6,
-            "criterion: ~0",
-            unit="m",
-            source=src,
-        )
+        r.near_zero(sec, "yaw noise: z RMS constant (max z RMS)", float(yaw["rms_z_m"].max()), src)
     if pitch.height:
-        v = _r2(pitch["level"].to_numpy(), pitch["rms_z_m"].to_numpy())
-        r.finding(
+        r.linear(
             sec,
             "pitch noise: z RMS grows linearly (R^2)",
-            v,
-            v >= r2min,
+            pitch["level"],
+            pitch["rms_z_m"],
             r2min,
-            f"criterion: R^2 >= {r2min}",
-            source=src,
+            src,
         )
         top = pitch.row(pitch.height - 1, named=True)
         q = top["rms_x_m"] / top["rms_z_m"]
