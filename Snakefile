@@ -26,11 +26,12 @@ rule all:
         lambda wildcards: all_targets(),
 
 
-include: "workflow/rules/ingest.smk"
-include: "workflow/rules/calibrate.smk"
-include: "workflow/rules/fuse.smk"
+include: "workflow/rules/sessions.smk"
+include: "workflow/rules/io.smk"
+include: "workflow/rules/validation.smk"
+include: "workflow/rules/calibration.smk"
+include: "workflow/rules/fusion.smk"
 include: "workflow/rules/field.smk"
-include: "workflow/rules/validation_studies.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/benchmarks.smk"
 include: "workflow/rules/report.smk"

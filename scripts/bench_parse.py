@@ -28,7 +28,7 @@ import polars as pl
 CHILD = r"""
 import json, sys, time
 from sightline.io import read_log
-from sightline.validate import DEFAULTS, validate_streams
+from sightline.validation.streams import DEFAULTS, validate_streams
 path, repeat, do_validate = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
 best = float("inf")
 for _ in range(repeat):
@@ -45,7 +45,7 @@ print(json.dumps({"seconds": best, "rows": rows, "rejected": parsed.unread.heigh
 
 BASELINE = r"""
 import json
-import sightline.io, sightline.validate
+import sightline.io, sightline.validation.streams
 hwm = [int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmHWM")][0]
 print(json.dumps({"peak_rss_mb": hwm / 1024}))
 """

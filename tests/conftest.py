@@ -8,9 +8,7 @@ import numpy as np
 import pytest
 import yaml
 from hypothesis import settings
-
-#: Root of the repository (the folder holding the Snakefile).
-REPO_ROOT = Path(__file__).resolve().parents[1]
+from support import REPO_ROOT
 
 # Property-based tests: deterministic example generation (same examples on every run and
 # machine) and no per-example deadline (first calls pay numpy / numba start-up costs).

@@ -2,7 +2,7 @@
 # optical ground truth, over every .mat trial in benchmarks.broad_dir.
 from pathlib import Path
 
-from sightline.adapters import broad as broad_adapter
+from sightline.adapters import benchmarks as benchmarks_adapter
 
 BROAD_TRIALS = sorted(
     str(p) for p in Path(config["benchmarks"]["broad_dir"]).glob("*.mat")
@@ -24,7 +24,7 @@ rule broad_benchmark:
         fusion=config["fusion"],
         calibration=config["calibration"],
     run:
-        broad_adapter.run(input, output, params, wildcards, log)
+        benchmarks_adapter.run(input, output, params, wildcards, log)
 
 
 if BROAD_TRIALS:

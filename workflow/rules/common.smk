@@ -1,7 +1,7 @@
 # Shared helpers for every stage family (paths, session discovery, per-session parameters).
 from pathlib import Path
 
-from sightline.sessions import discover_sessions, load_schema, session_config
+from sightline.sessions.discovery import discover_sessions, load_schema, session_config
 
 RAW = config["paths"]["raw_dir"]
 INTER = config["paths"]["intermediate_dir"]

@@ -1,9 +1,42 @@
-# The index page: reports/index.html links every report under reports/. Included last, so its
-# input (every target the other rule files registered in TARGETS) is complete; the index is
-# registered last, which puts it in `rule all`.
-from sightline.adapters import index as index_adapter
+# Report family: the comparison with the reference report (reports/paper_comparison.*) and
+# the index page, reports/index.html, which links every report under reports/. Included
+# last, so that the index's input (every target the other rule files registered in TARGETS)
+# is complete; the index is registered last, which puts it in `rule all`.
+from sightline.adapters import report as report_adapter
 
 INDEX_HTML = f"{REPORTS}/index.html"
+
+
+rule paper_comparison:
+    input:
+        paper=config["paths"]["paper_values"],
+        mc2d_static=f"{STUDY_DATA}/mc2d_static.parquet",
+        mc2d_distance=f"{STUDY_DATA}/mc2d_distance.parquet",
+        mc2d_distance_bias=f"{STUDY_DATA}/mc2d_distance_bias.parquet",
+        angle_sweep_2d=f"{STUDY_DATA}/angle_sweep_2d.parquet",
+        covariance_mapping=f"{STUDY_DATA}/covariance_mapping.parquet",
+        mc3d_static=f"{STUDY_DATA}/mc3d_static.parquet",
+        mc3d_noise_sweep=f"{STUDY_DATA}/mc3d_noise_sweep.parquet",
+        mc3d_moving=f"{STUDY_DATA}/mc3d_moving.parquet",
+        efficiency=f"{STUDY_DATA}/efficiency.parquet",
+        zero_error_2d=f"{REPORTS}/validation/zero_error_2d.csv",
+        zero_error_3d=f"{REPORTS}/validation/zero_error_3d.csv",
+        field_summary=f"{REPORTS}/field_tests/summary.csv",
+    output:
+        csv=f"{REPORTS}/paper_comparison.csv",
+        html=f"{REPORTS}/paper_comparison.html",
+        parquet=f"{STUDY_DATA}/paper_comparison.parquet",
+    log:
+        f"{INTER}/logs/studies/paper_comparison.log",
+    params:
+        comparison=config["studies"]["paper_comparison"],
+        zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
+        efficiency=config["studies"]["efficiency"],
+    run:
+        report_adapter.run_paper_comparison(input, output, params, log)
+
+
+TARGETS.extend([f"{REPORTS}/paper_comparison.csv", f"{REPORTS}/paper_comparison.html"])
 
 
 rule index:
@@ -17,7 +50,7 @@ rule index:
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),
     run:
-        index_adapter.run(input, output, params, log)
+        report_adapter.run_index(input, output, params, log)
 
 
 TARGETS.append(INDEX_HTML)

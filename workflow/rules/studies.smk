@@ -1,7 +1,13 @@
-# Monte Carlo studies of the reference report's Chapter 5, the Cramer-Rao bound and the
-# efficiency of the weighted least-squares intersection (config section `studies`), and the
-# paper-comparison report. No raw input: every study is declared in the config.
+# Studies family (config section `studies`, no raw input): the zero-error validation of the
+# intersection geometry (report Sections 4.2, 4.3, Appendices A, B; scenario tables from the
+# data file named in config `zero_error`, results in reports/validation/), the Monte Carlo
+# studies of Chapter 5, the Cramer-Rao bound and the efficiency of the weighted
+# least-squares intersection (reports/simulations/).
+from sightline.adapters import zero_error as zero_error_adapter
 from sightline.adapters import studies as studies_adapter
+
+ZERO_ERROR_DIR = f"{REPORTS}/validation"
+ZERO_ERROR_GROUPS = zero_error_adapter.group_ids(config["zero_error"]["scenarios_file"])
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
@@ -146,34 +152,50 @@ rule efficiency:
         studies_adapter.run_efficiency(input, output, params, log)
 
 
-rule paper_comparison:
+rule zero_error_2d:
     input:
-        paper=config["paths"]["paper_values"],
-        mc2d_static=f"{STUDY_DATA}/mc2d_static.parquet",
-        mc2d_distance=f"{STUDY_DATA}/mc2d_distance.parquet",
-        mc2d_distance_bias=f"{STUDY_DATA}/mc2d_distance_bias.parquet",
-        angle_sweep_2d=f"{STUDY_DATA}/angle_sweep_2d.parquet",
-        covariance_mapping=f"{STUDY_DATA}/covariance_mapping.parquet",
-        mc3d_static=f"{STUDY_DATA}/mc3d_static.parquet",
-        mc3d_noise_sweep=f"{STUDY_DATA}/mc3d_noise_sweep.parquet",
-        mc3d_moving=f"{STUDY_DATA}/mc3d_moving.parquet",
-        efficiency=f"{STUDY_DATA}/efficiency.parquet",
-        zero_error_2d=f"{REPORTS}/validation/zero_error_2d.csv",
-        zero_error_3d=f"{REPORTS}/validation/zero_error_3d.csv",
-        field_summary=f"{REPORTS}/field_tests/summary.csv",
+        scenarios=config["zero_error"]["scenarios_file"],
     output:
-        csv=f"{REPORTS}/paper_comparison.csv",
-        html=f"{REPORTS}/paper_comparison.html",
-        parquet=f"{STUDY_DATA}/paper_comparison.parquet",
+        csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv",
+        html=f"{ZERO_ERROR_DIR}/zero_error_2d.html",
+        figure=f"{ZERO_ERROR_DIR}/zero_error_2d.png",
+        errors_figure=f"{ZERO_ERROR_DIR}/zero_error_2d_errors.png",
     log:
-        f"{INTER}/logs/studies/paper_comparison.log",
+        f"{INTER}/logs/validation/zero_error_2d.log",
     params:
-        comparison=config["studies"]["paper_comparison"],
-        zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
-        efficiency=config["studies"]["efficiency"],
+        zero_error=config["zero_error"],
     run:
-        studies_adapter.run_paper_comparison(input, output, params, log)
+        zero_error_adapter.run_2d(input, output, params, log)
 
+
+rule zero_error_3d:
+    input:
+        scenarios=config["zero_error"]["scenarios_file"],
+    output:
+        csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv",
+        html=f"{ZERO_ERROR_DIR}/zero_error_3d.html",
+        figures=expand(
+            f"{ZERO_ERROR_DIR}/zero_error_3d_{{group}}.png", group=ZERO_ERROR_GROUPS
+        ),
+    log:
+        f"{INTER}/logs/validation/zero_error_3d.log",
+    params:
+        zero_error=config["zero_error"],
+    run:
+        zero_error_adapter.run_3d(input, output, params, log)
+
+
+TARGETS.extend(
+    [
+        f"{ZERO_ERROR_DIR}/zero_error_2d.csv",
+        f"{ZERO_ERROR_DIR}/zero_error_2d.html",
+        f"{ZERO_ERROR_DIR}/zero_error_2d.png",
+        f"{ZERO_ERROR_DIR}/zero_error_2d_errors.png",
+        f"{ZERO_ERROR_DIR}/zero_error_3d.csv",
+        f"{ZERO_ERROR_DIR}/zero_error_3d.html",
+    ]
+    + expand(f"{ZERO_ERROR_DIR}/zero_error_3d_{{group}}.png", group=ZERO_ERROR_GROUPS)
+)
 
 TARGETS.extend(
     [
@@ -185,7 +207,5 @@ TARGETS.extend(
         f"{SIM}/mc3d_noise_sweep.html",
         f"{SIM}/mc3d_moving.html",
         f"{SIM}/efficiency.html",
-        f"{REPORTS}/paper_comparison.csv",
-        f"{REPORTS}/paper_comparison.html",
     ]
 )

@@ -1,11 +1,53 @@
-"""Helpers shared by the stage adapters: logging to the rule's log file."""
+"""Helpers shared by the stage adapters: parameter access, relative links, the rule's log."""
 
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator, Sequence
+import os
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
+
+_REQUIRED = object()
+
+
+def param(obj: Any, name: str, default: Any = _REQUIRED) -> Any:
+    """Named item of a Snakemake ``input`` / ``output`` / ``params`` object, or of a mapping.
+
+    Parameters
+    ----------
+    obj : snakemake.io.Namedlist or mapping
+        The rule's ``input``, ``output`` or ``params`` (or a plain dict in direct calls).
+    name : str
+        The item's name.
+    default : any, optional
+        Returned when the item is missing; without it a missing item is a ``KeyError``
+        naming it.
+    """
+    if isinstance(obj, Mapping):
+        if name in obj:
+            return obj[name]
+    elif hasattr(obj, name):
+        return getattr(obj, name)
+    if default is _REQUIRED:
+        raise KeyError(f"rule item {name!r} is missing")
+    return default
+
+
+def first_file(obj: Any, name: str) -> str | None:
+    """The first file of an optional (possibly list-valued) named input, or ``None``."""
+    value = param(obj, name, None)
+    if not value:
+        return None
+    if isinstance(value, (str, Path)):
+        return str(value)
+    return str(list(value)[0])
+
+
+def relpath(target: str | Path, page: str | Path) -> str:
+    """Link from the HTML ``page`` to ``target`` (both paths from the same root)."""
+    return os.path.relpath(target, Path(page).parent)
 
 
 @contextmanager

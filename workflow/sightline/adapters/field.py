@@ -1,16 +1,15 @@
 """Rule adapters of the field-test family: pose, pair, intersect, field_metrics,
 field_summary and gps_static (``workflow/rules/field.smk``).
 
-Each reads its inputs, calls the pure functions of :mod:`sightline.pose`,
-:mod:`sightline.pairing`, :mod:`sightline.field_intersect`, :mod:`sightline.metrics` and
-:mod:`sightline.gps_static`, and writes the artifacts with their provenance. Nothing here
+Each reads its inputs, calls the pure functions of :mod:`sightline.field.pose`,
+:mod:`sightline.field.pairing`, :mod:`sightline.field.intersect`, :mod:`sightline.field.metrics` and
+:mod:`sightline.field.gps_static`, and writes the artifacts with their provenance. Nothing here
 reads the Snakemake config: every value arrives through ``params``.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -20,32 +19,21 @@ import numpy as np
 import polars as pl
 import yaml
 
-from sightline import field_intersect as fi
-from sightline import gps_static as gs
-from sightline import metrics as mx
-from sightline import pairing as pr
-from sightline import pose as ps
-from sightline.adapters.common import stage_log
+from sightline.adapters.common import param, relpath, stage_log
 from sightline.errors import SightlineError
+from sightline.field import figures as fig
+from sightline.field import gps_static as gs
+from sightline.field import intersect as fi
+from sightline.field import metrics as mx
+from sightline.field import pairing as pr
+from sightline.field import pose as ps
 from sightline.geodesy import geodetic_to_enu, surveyed_position_enu
 from sightline.provenance import provenance_record, write_json, write_parquet
-from sightline.report import field as fig
 from sightline.report.tables import gt_table, write_csv, write_html_page
 
 #: Columns of the summary table, in order (CEP columns follow the config's levels).
 SUMMARY_HEAD = ["session", "method", "status", "n_epochs", "sigma_lat_m", "sigma_lon_m"]
 SUMMARY_PAPER = ["paper_sigma_lat_m", "paper_sigma_lon_m", "paper_abs_error_m", "paper_ref"]
-
-
-def _p(params: Any, name: str) -> Any:
-    """A rule parameter by name (snakemake ``Params`` or any object with attributes / dict)."""
-    if isinstance(params, Mapping):
-        return params[name]
-    return getattr(params, name)
-
-
-def _named(files: Any, name: str) -> Any:
-    return files[name] if isinstance(files, Mapping) else getattr(files, name)
 
 
 def _origin_of(pose: pl.DataFrame) -> tuple[float, float, float]:
@@ -60,10 +48,6 @@ def _target(spec_target: Mapping[str, float] | None) -> tuple[float, float, floa
     if not spec_target:
         return None
     return (float(spec_target["lat"]), float(spec_target["lon"]), spec_target.get("alt_m"))
-
-
-def _rel(target: str | Path, page: str | Path) -> str:
-    return os.path.relpath(target, Path(page).parent)
 
 
 def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str]) -> str:
@@ -129,11 +113,11 @@ def run_pose(input, output, params, wildcards, log) -> None:
     Params: ``pose`` (config section as seen by the session).
     """
     with stage_log(log, "pose") as logger:
-        cfg = dict(_p(params, "pose"))
-        gps_all = [pl.read_parquet(f) for f in _named(input, "gps_all")]
+        cfg = dict(param(params, "pose"))
+        gps_all = [pl.read_parquet(f) for f in param(input, "gps_all")]
         origin = ps.session_origin(gps_all)
-        ori = pl.read_parquet(_named(input, "orientation"))
-        gps = pl.read_parquet(_named(input, "gps"))
+        ori = pl.read_parquet(param(input, "orientation"))
+        gps = pl.read_parquet(param(input, "gps"))
         where = f"session {wildcards.session}, observer {wildcards.observer}"
         try:
             pose = ps.build_pose(ori, gps, origin, cfg)
@@ -153,7 +137,7 @@ def run_pose(input, output, params, wildcards, log) -> None:
             gps.height,
             origin,
         )
-        inputs = [_named(input, "orientation"), *_named(input, "gps_all")]
+        inputs = [param(input, "orientation"), *param(input, "gps_all")]
         write_parquet(pose, output[0], "pose", {**cfg, "origin": list(origin)}, inputs)
 
 
@@ -184,11 +168,11 @@ def run_pair(input, output, params, wildcards, log) -> None:
     ``tolerance_s`` or None, ``window_s`` or None, ``clock_offset_s`` {observer: s}).
     """
     with stage_log(log, "pair") as logger:
-        cfg = dict(_p(params, "pairing"))
-        sess = dict(_p(params, "session"))
+        cfg = dict(param(params, "pairing"))
+        sess = dict(param(params, "session"))
         observers = list(sess["observers"])
-        poses = [pl.read_parquet(f) for f in _named(input, "poses")]
-        validations = list(_named(input, "validation"))
+        poses = [pl.read_parquet(f) for f in param(input, "poses")]
+        validations = list(param(input, "validation"))
         mode = sess["mode"]
         tol = sess["tolerance_s"] if sess.get("tolerance_s") is not None else cfg["tolerance_s"]
         shifts = {}
@@ -216,7 +200,7 @@ def run_pair(input, output, params, wildcards, log) -> None:
                 f"tolerance {tol} s, window {sess.get('window_s')}): {report['sets']}"
             )
         rec_params = {**cfg, **sess, "tolerance_s": tol, "shift_s": shifts}
-        inputs = [*_named(input, "poses"), *validations]
+        inputs = [*param(input, "poses"), *validations]
         write_parquet(pairs, output.pairs, "pair", rec_params, inputs)
         write_json(report, output.report, "pair", rec_params, inputs)
 
@@ -248,12 +232,12 @@ def run_intersect(input, output, params, wildcards, log) -> None:
     ``surveyed``).
     """
     with stage_log(log, "intersect") as logger:
-        cfg = dict(_p(params, "intersection"))
-        sess = dict(_p(params, "session"))
+        cfg = dict(param(params, "intersection"))
+        sess = dict(param(params, "session"))
         observers = list(sess["observers"])
-        pose_files = list(_named(input, "poses"))
+        pose_files = list(param(input, "poses"))
         poses = {o: pl.read_parquet(f) for o, f in zip(observers, pose_files, strict=True)}
-        pairs = pl.read_parquet(_named(input, "pairs"))
+        pairs = pl.read_parquet(param(input, "pairs"))
         origin = _origin_of(next(iter(poses.values())))
         target = _target(sess.get("target"))
         t_enu = target_enu_of(target, origin, poses)
@@ -274,7 +258,7 @@ def run_intersect(input, output, params, wildcards, log) -> None:
         for key, why in counts["skipped"].items():
             logger.info("%s skipped: %s", key, why)
         rec = {**cfg, **sess, "origin": list(origin)}
-        inputs = [_named(input, "pairs"), *pose_files]
+        inputs = [param(input, "pairs"), *pose_files]
         write_parquet(sols, output.intersections, "intersect", rec, inputs)
         write_json(counts, output.counts, "intersect", rec, inputs)
 
@@ -536,17 +520,17 @@ def run_metrics(input, output, params, wildcards, log) -> None:
     ``surveyed``, ``window_s``, ``paper_ref``, ``description``).
     """
     with stage_log(log, "field_metrics") as logger:
-        cfg = dict(_p(params, "metrics"))
-        sess = dict(_p(params, "session"))
+        cfg = dict(param(params, "metrics"))
+        sess = dict(param(params, "session"))
         observers = list(sess["observers"])
         poses = {
-            o: pl.read_parquet(f) for o, f in zip(observers, _named(input, "poses"), strict=True)
+            o: pl.read_parquet(f) for o, f in zip(observers, param(input, "poses"), strict=True)
         }
-        gps = {o: pl.read_parquet(f) for o, f in zip(observers, _named(input, "gps"), strict=True)}
-        sols = pl.read_parquet(_named(input, "intersections"))
-        pairs = pl.read_parquet(_named(input, "pairs"))
+        gps = {o: pl.read_parquet(f) for o, f in zip(observers, param(input, "gps"), strict=True)}
+        sols = pl.read_parquet(param(input, "intersections"))
+        pairs = pl.read_parquet(param(input, "pairs"))
         metrics, obs = session_metrics(sols, pairs, poses, gps, cfg, sess)
-        paper_values = yaml.safe_load(Path(_named(input, "paper_values")).read_text()) or {}
+        paper_values = yaml.safe_load(Path(param(input, "paper_values")).read_text()) or {}
         paper = paper_entry(paper_values, sess.get("paper_ref"))
         jset = joint_set(observers)
         comp = comparison_table(metrics, obs, paper, jset)
@@ -573,10 +557,10 @@ def run_metrics(input, output, params, wildcards, log) -> None:
             float(cfg["ellipse_confidence"]),
         )
         inputs = [
-            _named(input, "intersections"),
-            _named(input, "pairs"),
-            *_named(input, "poses"),
-            *_named(input, "gps"),
+            param(input, "intersections"),
+            param(input, "pairs"),
+            *param(input, "poses"),
+            *param(input, "gps"),
         ]
         note = _provenance_note("field_metrics", {**cfg, **sess}, inputs)
         notes = [
@@ -609,7 +593,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
             f"Field test {wildcards.session}",
             tables,
             notes,
-            [_rel(output.figure, output.metrics_html)],
+            [relpath(output.figure, output.metrics_html)],
         )
         logger.info("wrote metrics for %d solution groups", metrics.height)
 
@@ -706,16 +690,16 @@ def run_summary(input, output, params, log) -> None:
     {session: [observers]}, ``paper_refs`` {session: key}, ``failed`` {session: error}.
     """
     with stage_log(log, "field_summary") as logger:
-        sessions = list(_p(params, "sessions"))
-        observers_of = dict(_p(params, "observers"))
+        sessions = list(param(params, "sessions"))
+        observers_of = dict(param(params, "observers"))
         metrics = {
-            s: pl.read_csv(f) for s, f in zip(sessions, _named(input, "metrics"), strict=True)
+            s: pl.read_csv(f) for s, f in zip(sessions, param(input, "metrics"), strict=True)
         }
-        obs = {s: pl.read_csv(f) for s, f in zip(sessions, _named(input, "observers"), strict=True)}
-        paper_values = yaml.safe_load(Path(_named(input, "paper_values")).read_text()) or {}
-        failed = dict(_p(params, "failed") or {})
+        obs = {s: pl.read_csv(f) for s, f in zip(sessions, param(input, "observers"), strict=True)}
+        paper_values = yaml.safe_load(Path(param(input, "paper_values")).read_text()) or {}
+        failed = dict(param(params, "failed") or {})
         df = summary_table(
-            metrics, observers_of, dict(_p(params, "paper_refs")), paper_values, failed
+            metrics, observers_of, dict(param(params, "paper_refs")), paper_values, failed
         )
         write_csv(df, output.csv)
         panels = []
@@ -787,7 +771,7 @@ def run_summary(input, output, params, log) -> None:
             "Field tests: summary (Figure 6-29)",
             [gt_table(df, "Field-test summary", decimals=decimals)],
             notes,
-            [_rel(output.overview, output.html)],
+            [relpath(output.overview, output.html)],
         )
         logger.info("summary of %d sessions (%d failed)", len(sessions), len(failed))
 
@@ -804,9 +788,9 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
     values or None, ``description``).
     """
     with stage_log(log, "gps_static") as logger:
-        cfg = dict(_p(params, "metrics"))
-        sess = dict(_p(params, "session"))
-        gps = pl.read_parquet(_named(input, "gps"))
+        cfg = dict(param(params, "metrics"))
+        sess = dict(param(params, "session"))
+        gps = pl.read_parquet(param(input, "gps"))
         truth = sess["truth"]
         stats = gs.gps_static_stats(gps, truth["lat"], truth["lon"], cfg["cep_levels"])
         paper = sess.get("paper") or {}
@@ -833,7 +817,7 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
             stats,
             float(cfg["ellipse_confidence"]),
         )
-        note = _provenance_note("gps_static", {**cfg, **sess}, [_named(input, "gps")])
+        note = _provenance_note("gps_static", {**cfg, **sess}, [param(input, "gps")])
         write_html_page(
             output.html,
             f"GPS on a surveyed marker: {wildcards.session}",
@@ -845,6 +829,6 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
                 "compass direction given.",
                 note,
             ],
-            [_rel(output.figure, output.html)],
+            [relpath(output.figure, output.html)],
         )
         logger.info("%s: %d fixes", wildcards.session, stats["n_fixes"])

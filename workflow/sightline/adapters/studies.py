@@ -8,7 +8,6 @@ name (see ``workflow/rules/studies.smk``).
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -17,7 +16,7 @@ import numpy as np
 import polars as pl
 import yaml
 
-from sightline.adapters.common import stage_log
+from sightline.adapters.common import param, relpath, stage_log
 from sightline.errors import ConfigError
 from sightline.provenance import write_parquet
 from sightline.report.tables import gt_table, write_csv, write_html_page
@@ -26,18 +25,6 @@ from sightline.studies import mc2d, mc3d, plots
 
 #: Columns shown in the HTML twins (the CSVs carry every column).
 _RADIAL = ["n", "n_excluded", "mean_radial_m", "rms_m", "median_radial_m", "cep95_m"]
-
-
-def _rel(path: str, html: str) -> str:
-    return os.path.relpath(path, Path(html).parent)
-
-
-def _dict(params: Any, key: str) -> dict[str, Any]:
-    try:
-        value = params[key]
-    except (KeyError, AttributeError) as exc:
-        raise ConfigError(f"config studies: missing section {key!r}") from exc
-    return dict(value)
 
 
 def _inputs(input_: Any) -> list[str]:
@@ -52,7 +39,7 @@ def _page(
     images: Sequence[str],
 ) -> None:
     gts = [gt_table(df, t, decimals=4) for df, t in tables]
-    write_html_page(html, title, gts, notes, [_rel(p, html) for p in images])
+    write_html_page(html, title, gts, notes, [relpath(p, html) for p in images])
 
 
 # --------------------------------------------------------------------------------------------
@@ -62,7 +49,7 @@ def _page(
 
 def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.1: ``mc2d_static`` table, cloud and histograms (Figures 5-4..5-9)."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "mc2d_static") as logger:
         df, samples = mc2d.mc2d_static(p)
         df = df.with_columns((pl.col("n_behind") + pl.col("n_parallel")).alias("n_excluded"))
@@ -156,7 +143,7 @@ def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
 
 def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.2: the twelve runs, the position-error bias and its share (Figs 5-13..5-16)."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "mc2d_distance") as logger:
         runs, bias = mc2d.mc2d_distance(p)
         runs = runs.with_columns((pl.col("n_behind") + pl.col("n_parallel")).alias("n_excluded"))
@@ -215,7 +202,7 @@ def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
 
 def run_angle_sweep_2d(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.3: ``angle_sweep_2d`` and Figures 5-19..5-22."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "angle_sweep_2d") as logger:
         df = mc2d.angle_sweep_2d(p)
         write_parquet(df, output.parquet, "angle_sweep_2d", p, _inputs(input))
@@ -265,7 +252,7 @@ def run_angle_sweep_2d(input, output, params, log) -> None:  # noqa: A002
 
 def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.4 and its 3-D form: Monte Carlo vs first-order covariance."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "covariance_mapping") as logger:
         sweep = pl.read_parquet(input.sweep)
         cm = mc2d.covariance_mapping_2d(sweep, p["exclude_distances_m"])
@@ -350,7 +337,7 @@ def _paper_rms(paper_file: str) -> dict[str, list[float]]:
 
 def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.1: ``mc3d_static`` with the report's RMS values side by side."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "mc3d_static") as logger:
         df, samples = mc3d.mc3d_static(p)
         paper = _paper_rms(input.paper)
@@ -433,7 +420,7 @@ _SWEEP_LABELS = {
 
 def run_mc3d_noise_sweep(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.2: the four noise sweeps with the per-axis bound."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "mc3d_noise_sweep") as logger:
         df = mc3d.mc3d_noise_sweep(p)
         write_parquet(df, output.parquet, "mc3d_noise_sweep", p, _inputs(input))
@@ -470,7 +457,7 @@ def run_mc3d_noise_sweep(input, output, params, log) -> None:  # noqa: A002
 
 def run_mc3d_moving(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.3: moving observers (Figures 5-59..5-62)."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "mc3d_moving") as logger:
         df = mc3d.mc3d_moving(p)
         write_parquet(df, output.parquet, "mc3d_moving", p, _inputs(input))
@@ -516,7 +503,7 @@ def run_mc3d_moving(input, output, params, log) -> None:  # noqa: A002
 
 def run_efficiency(input, output, params, log) -> None:  # noqa: A002
     """Beyond the report: weighted vs unweighted least squares against the bound."""
-    p = _dict(params, "study")
+    p = dict(param(params, "study"))
     with stage_log(log, "efficiency") as logger:
         df = eff.efficiency(p)
         write_parquet(df, output.parquet, "efficiency", p, _inputs(input))
@@ -570,59 +557,3 @@ def study_outputs(reports_dir: str, studies: Mapping[str, Any]) -> dict[str, lis
 # --------------------------------------------------------------------------------------------
 # paper comparison
 # --------------------------------------------------------------------------------------------
-
-
-def _read_optional_csv(path: str | None, logger) -> pl.DataFrame | None:
-    if not path or not Path(path).exists():
-        logger.warning("paper_comparison: %s missing; its rows are left out", path)
-        return None
-    return pl.read_csv(path, infer_schema_length=None)
-
-
-def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
-    """``reports/paper_comparison.{csv,html}``: every number and finding of the report."""
-    from sightline.report.paper_comparison import build_comparison
-
-    tol = _dict(params, "comparison")
-    with stage_log(log, "paper_comparison") as logger:
-        paper = yaml.safe_load(Path(input.paper).read_text())
-        names = [
-            "mc2d_static",
-            "mc2d_distance",
-            "mc2d_distance_bias",
-            "angle_sweep_2d",
-            "covariance_mapping",
-            "mc3d_static",
-            "mc3d_noise_sweep",
-            "mc3d_moving",
-        ]
-        frames: dict[str, pl.DataFrame | None] = {n: pl.read_parquet(input[n]) for n in names}
-        for n in ("zero_error_2d", "zero_error_3d", "field_summary"):
-            frames[n] = _read_optional_csv(input.get(n), logger)
-        df = build_comparison(frames, paper, tol, float(params.zero_error_2d_tolerance_m))
-        present = [f for f in _inputs(input) if Path(f).exists()]
-        write_parquet(df, output.parquet, "paper_comparison", {"tolerances": tol}, present)
-        write_csv(df, output.csv)
-        n_ok = int((df["status"] == "agrees").sum())
-        by_sec = df.group_by("section", maintain_order=True).agg(
-            pl.len().alias("rows"),
-            (pl.col("status") == "agrees").sum().alias("agrees"),
-            (pl.col("status") == "differs").sum().alias("differs"),
-        )
-        notes = [
-            f"{df.height} rows: {n_ok} agree, {df.height - n_ok} differ. A numeric row agrees "
-            "when the report's "
-            "value lies within the reproduced value's Monte Carlo 95% interval widened by the "
-            "tolerance; a finding "
-            "(empty paper_value) agrees when the criterion in its note holds.",
-            "Chapter 6 rows compare against SIMULATED stand-in recordings, not the report's "
-            "field data.",
-            "Differences and their likely reasons are discussed in the README, section "
-            "'Results and departures from the report'.",
-        ]
-        gts = [
-            gt_table(by_sec, "Summary by section", decimals=0),
-            gt_table(df.drop("source"), "Paper comparison", decimals=4),
-        ]
-        write_html_page(output.html, "Reproduction of the reference report: comparison", gts, notes)
-        logger.info("paper_comparison: %d rows, %d agree", df.height, n_ok)

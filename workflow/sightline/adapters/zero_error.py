@@ -1,20 +1,19 @@
 """Rule adapters of the zero-error validation (rules ``zero_error_2d``, ``zero_error_3d``).
 
-Read the scenario file, call :mod:`sightline.studies_zero_error`, write the CSV twin, the
+Read the scenario file, call :mod:`sightline.studies.zero_error`, write the CSV twin, the
 great-tables HTML page and the figures under ``reports/validation/``. The report writers
 (great-tables, matplotlib) are imported when a rule runs, not when snakemake parses the rules.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from sightline import studies_zero_error as ze
-from sightline.adapters.common import stage_log
+from sightline.adapters.common import relpath, stage_log
 from sightline.provenance import provenance_record
+from sightline.studies import zero_error as ze
 
 HTML_2D_COLUMNS = [
     "scenario",
@@ -61,10 +60,6 @@ def _provenance_note(stage: str, params: Mapping[str, Any], inputs: list[str]) -
     rec = provenance_record(stage, params, inputs)
     files = ", ".join(f"{p} (sha256 {h[:12]})" for p, h in rec["inputs"].items())
     return f"Produced by sightline {rec['version']}, rule {stage}, from {files}."
-
-
-def _rel(target: str, page: str) -> str:
-    return os.path.relpath(target, Path(page).parent)
 
 
 def run_2d(input, output, params, log) -> None:
@@ -116,7 +111,7 @@ def run_2d(input, output, params, log) -> None:
             "2-D zero-error validation",
             [table],
             notes,
-            [_rel(output.figure, output.html), _rel(output.errors_figure, output.html)],
+            [relpath(output.figure, output.html), relpath(output.errors_figure, output.html)],
         )
 
 
@@ -169,5 +164,5 @@ def run_3d(input, output, params, log) -> None:
             "3-D zero-error validation",
             [table],
             notes,
-            [_rel(by_id[g["id"]], output.html) for g in three_d["groups"]],
+            [relpath(by_id[g["id"]], output.html) for g in three_d["groups"]],
         )

@@ -107,7 +107,7 @@ def orientation_errors(
 # --------------------------------------------------------------------------- our methods
 def prepare_input(trial: Trial, calibration: Mapping[str, Any]) -> dict[str, np.ndarray]:
     """The calibrate stage on a trial (NaN fill, grid, filters, still-span gyro bias)."""
-    from sightline.calibrate import calibrate_streams
+    from sightline.calibration.streams import calibrate_streams
 
     p = dict(copy.deepcopy(calibration))
     p["resample_hz"] = trial.fs_hz  # keep BROAD's own sample grid (truth is on it)

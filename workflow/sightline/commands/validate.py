@@ -20,11 +20,11 @@ from typing import Any, TextIO
 
 import yaml
 
-from sightline.adapters.ingest import validate_observer
 from sightline.errors import SightlineError
 from sightline.io import FORMATS, read_log
-from sightline.sessions import load_schema, load_session, session_config
-from sightline.validate import KINDS, merge_params, summary_tables
+from sightline.sessions.discovery import load_schema, load_session, session_config
+from sightline.validation.observer import validate_observer
+from sightline.validation.streams import KINDS, merge_params, summary_tables
 
 DEFAULT_CONFIG = Path("config/config.yaml")
 

@@ -41,7 +41,7 @@ from typing import Any
 import yaml
 
 from sightline.errors import ConfigError
-from sightline.sessions import deep_merge
+from sightline.sessions.discovery import deep_merge
 
 DEFAULTS_PATH = Path(__file__).with_name("defaults.yaml")
 FEET = 0.3048  # metres per international foot

@@ -1,0 +1,106 @@
+"""``sightline validate``: summary per stream and exit codes 0 / 1 / 2."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from support import TEST_DATA
+
+from sightline.cli import main
+
+DATA = TEST_DATA
+SF = DATA / "sensorfusion"
+
+
+@pytest.fixture
+def session(tmp_path):
+    """A field-test folder with two copies of the no-gyroscope log."""
+    folder = tmp_path / "t1"
+    folder.mkdir()
+    for o in ("A", "B"):
+        shutil.copy(SF / "no_gyro.txt", folder / f"{o}.txt")
+    (folder / "session.yaml").write_text(
+        "kind: field_test\n"
+        "observers:\n"
+        "  A: {log: A.txt, pointing_axis: [0, 0, -1]}\n"
+        "  B: {log: B.txt, format: sensorfusion, pointing_axis: [0, 0, -1]}\n"
+        "window_s: [0, 2]\n"
+    )
+    return folder
+
+
+def test_usable_log_exits_0_and_prints_streams(capsys):
+    assert main(["validate", str(SF / "no_gyro.txt")]) == 0
+    out = capsys.readouterr().out
+    assert "no_gyro.txt (sensorfusion, field_test): USABLE" in out
+    for word in ("stream", "rate_hz", "span_s", "nan_%", "acc", "mag", "gps", "no gyroscope"):
+        assert word in out
+    assert "rejected by reason: none" in out
+
+
+def test_unusable_log_exits_1_with_reasons(capsys):
+    assert main(["validate", str(SF / "pitfalls.txt")]) == 1
+    out = capsys.readouterr().out
+    assert "NOT USABLE" in out
+    assert "dropped:unknown_tag 1" in out and "dropped:truncated_last_line 1" in out
+    assert "dropped:duplicate 1" in out
+    assert "lines earlier than a previous line (across streams): 3" in out
+    assert "problem: " in out and "at least 50 needed" in out
+
+
+def test_kind_and_window_options(capsys):
+    argv = ["validate", str(SF / "gps_only_unix.txt")]
+    assert main(argv) == 1
+    assert main([*argv, "--kind", "gps_static"]) == 0
+    assert main([*argv, "--kind", "gps_static", "--window", "10", "20"]) == 1
+    assert "outside the log" in capsys.readouterr().out
+
+
+def test_session_folder(session, capsys):
+    assert main(["validate", str(session)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("USABLE") == 2 and "B.txt (sensorfusion, field_test)" in out
+
+
+def test_bad_session_yaml_exits_1(session, capsys):
+    (session / "session.yaml").write_text("kind: field_tset\n")
+    assert main(["validate", str(session)]) == 1
+    assert "key 'kind': expected one of" in capsys.readouterr().out
+
+
+def test_binary_and_wrong_format_exit_1(tmp_path, capsys):
+    blob = tmp_path / "photo.jpg"
+    blob.write_bytes(b"\xff\xd8\xff\x00\x01" * 100)
+    assert main(["validate", str(blob)]) == 1
+    assert "binary" in capsys.readouterr().out
+    assert main(["validate", "--format", "gnsslogger", str(SF / "no_gyro.txt")]) == 1
+    assert "format 'gnsslogger' was given" in capsys.readouterr().out
+
+
+def test_usage_errors_exit_2(tmp_path, capsys):
+    assert main(["validate", str(tmp_path / "missing.txt")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert main(["validate"]) == 2
+    assert main(["validate", "--format", "matlab", str(SF / "no_gyro.txt")]) == 2
+    bad = tmp_path / "c.yaml"
+    bad.write_text("[: not yaml")
+    assert main(["validate", "--config", str(bad), str(SF / "no_gyro.txt")]) == 2
+
+
+def test_json_output(capsys):
+    assert main(["validate", "--json", str(SF / "acc_offset_2p17.txt")]) == 0
+    reports = json.loads(capsys.readouterr().out)
+    assert reports[0]["clock"]["streams"]["acc"]["power_of_two"] == 17
+
+
+def test_console_script_runs():
+    exe = Path(sys.executable).with_name("sightline")
+    res = subprocess.run(
+        [str(exe), "validate", str(SF / "no_gyro.txt")], capture_output=True, text=True, check=False
+    )
+    assert res.returncode == 0 and "USABLE" in res.stdout

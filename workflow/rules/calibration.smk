@@ -1,0 +1,81 @@
+# Calibrate family (report Section 4.1): magnetometer sweeps -> hard/soft-iron calibration,
+# stationary gyroscope logs -> bias, and per observer of every field test the pre-filtered,
+# calibrated streams on one time grid. A field test names its calibration sessions in
+# session.yaml `calibration:`; without them it is calibrated without (and says so). A bad
+# name fails that session's calibrate job alone (params `named` carries the problem).
+from sightline.adapters import calibration as calibration_adapter
+
+CAL_REPORTS = f"{REPORTS}/calibration"
+MAG_SWEEPS = sessions_of_kind("magnetometer_sweep")
+GYRO_STILLS = sessions_of_kind("gyro_stationary")
+NEVER = "(?!x)x"  # a wildcard pattern matching nothing (no session of that kind)
+
+
+rule calibrate_magnetometer:
+    input:
+        mag=f"{INTER}/{{session}}/main/validated/mag.parquet",
+        validation=f"{INTER}/{{session}}/main/validation.json",
+    output:
+        json=f"{INTER}/{{session}}/main/mag_calibration.json",
+        csv=f"{CAL_REPORTS}/{{session}}/magnetometer.csv",
+        html=f"{CAL_REPORTS}/{{session}}/magnetometer.html",
+        png=f"{CAL_REPORTS}/{{session}}/magnetometer_points.png",
+    log:
+        f"{INTER}/{{session}}/main/logs/calibrate_magnetometer.log",
+    wildcard_constraints:
+        session="|".join(MAG_SWEEPS) or NEVER,
+    params:
+        calibration=lambda w: session_params(w.session, "calibration"),
+    run:
+        calibration_adapter.run_magnetometer(input, output, params, wildcards, log)
+
+
+rule calibrate_gyroscope:
+    input:
+        gyr=f"{INTER}/{{session}}/main/validated/gyr.parquet",
+        acc=f"{INTER}/{{session}}/main/validated/acc.parquet",
+        validation=f"{INTER}/{{session}}/main/validation.json",
+    output:
+        json=f"{INTER}/{{session}}/main/gyro_bias.json",
+        csv=f"{CAL_REPORTS}/{{session}}/gyroscope.csv",
+        html=f"{CAL_REPORTS}/{{session}}/gyroscope.html",
+        png=f"{CAL_REPORTS}/{{session}}/gyroscope_drift.png",
+    log:
+        f"{INTER}/{{session}}/main/logs/calibrate_gyroscope.log",
+    wildcard_constraints:
+        session="|".join(GYRO_STILLS) or NEVER,
+    params:
+        calibration=lambda w: session_params(w.session, "calibration"),
+    run:
+        calibration_adapter.run_gyroscope(input, output, params, wildcards, log)
+
+
+rule calibrate:
+    input:
+        acc=f"{INTER}/{{session}}/{{observer}}/validated/acc.parquet",
+        gyr=f"{INTER}/{{session}}/{{observer}}/validated/gyr.parquet",
+        mag=f"{INTER}/{{session}}/{{observer}}/validated/mag.parquet",
+        validation=f"{INTER}/{{session}}/{{observer}}/validation.json",
+        mag_cal=lambda w: calibration_adapter.calibration_input(
+            SESSIONS, RAW, INTER, w.session, "magnetometer"
+        ),
+        gyro_cal=lambda w: calibration_adapter.calibration_input(
+            SESSIONS, RAW, INTER, w.session, "gyroscope"
+        ),
+    output:
+        calibrated=f"{INTER}/{{session}}/{{observer}}/calibrated.parquet",
+        applied=f"{INTER}/{{session}}/{{observer}}/calibration_applied.json",
+    log:
+        f"{INTER}/{{session}}/{{observer}}/logs/calibrate.log",
+    params:
+        calibration=lambda w: session_params(w.session, "calibration"),
+        named=lambda w: calibration_adapter.named_calibrations(SESSIONS, RAW, w.session),
+    run:
+        calibration_adapter.run_calibrate(input, output, params, wildcards, log)
+
+
+TARGETS.append(
+    lambda: calibration_adapter.calibration_targets(
+        MAG_SWEEPS, GYRO_STILLS, INTER, CAL_REPORTS
+    )
+)

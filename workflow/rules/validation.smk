@@ -1,0 +1,27 @@
+# Validation family: canonical streams -> validated streams, rejected rows (each with its
+# reason) and the validation report. A log that cannot serve fails its own job.
+from sightline.adapters import validation as validation_adapter
+
+SESSION_REPORTS = f"{REPORTS}/sessions"
+VALID_OUT = {f"v_{s}": f"{OBS}/validated/{s}.parquet" for s in STREAMS_ALL}
+
+
+rule validate:
+    input:
+        **STREAM_OUT,
+        unread=f"{OBS}/streams/unread.parquet",
+        info=f"{OBS}/streams/ingest.json",
+        log=lambda w: str(SESSIONS[w.session].log_path(w.observer)),
+    output:
+        **VALID_OUT,
+        rejected=f"{OBS}/rejected.parquet",
+        report=f"{OBS}/validation.json",
+        html=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.html",
+        csv=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.csv",
+    log:
+        f"{OBS}/logs/validate.log",
+    params:
+        validation=lambda w: session_params(w.session, "validation"),
+        session=lambda w: validation_adapter.session_info(SESSIONS[w.session]),
+    run:
+        validation_adapter.run_validate(input, output, params, wildcards, log)

@@ -1,0 +1,56 @@
+"""Rule adapter of the io family: ``ingest``.
+
+Raw log -> ``intermediate/<s>/<o>/streams/{acc,gyr,mag,gps,ori}.parquet``,
+``streams/unread.parquet`` (lines the reader rejected) and ``streams/ingest.json``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sightline.adapters.common import param, stage_log
+from sightline.io import read_log
+from sightline.io.canonical import STREAMS
+from sightline.io.csvlog import stream_files
+from sightline.provenance import write_json, write_parquet
+
+
+def log_files(path: str | Path) -> list[Path]:
+    """The files a log consists of (a per-stream CSV folder: its stream files)."""
+    path = Path(path)
+    return sorted(stream_files(path).values()) if path.is_dir() else [path]
+
+
+def log_inputs(path: str | Path) -> list[str]:
+    """Extra inputs of ``ingest``: the stream files of a per-stream CSV folder, else none."""
+    path = Path(path)
+    return [str(p) for p in log_files(path)] if path.is_dir() else []
+
+
+def run_ingest(input, output, params, wildcards, log) -> None:
+    """Rule ``ingest``: read the observer's raw log into canonical stream tables."""
+    with stage_log(log, "ingest") as logger:
+        raw = Path(param(input, "log"))
+        fmt = param(params, "format")
+        parsed = read_log(raw, fmt)
+        inputs = log_files(raw)
+        rec = {"format": fmt}
+        for s in STREAMS:
+            write_parquet(parsed.streams[s], param(output, s), "ingest", rec, inputs)
+            logger.info(
+                "%s: %d rows (%s)",
+                s,
+                parsed.streams[s].height,
+                parsed.info["sources"].get(s, "absent"),
+            )
+        write_parquet(parsed.unread, param(output, "unread"), "ingest", rec, inputs)
+        info = {**parsed.info, "path": str(raw)}
+        write_json(info, param(output, "info"), "ingest", rec, inputs)
+        logger.info(
+            "%s read as %s: %d lines, %d rejected %s",
+            raw,
+            parsed.format,
+            parsed.info["lines"],
+            parsed.unread.height,
+            parsed.info["unread_by_reason"],
+        )

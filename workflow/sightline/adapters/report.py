@@ -1,0 +1,86 @@
+"""Rule adapters of the report family: ``paper_comparison`` (``reports/paper_comparison.*``)
+and ``index`` (``reports/index.html``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import polars as pl
+import yaml
+
+from sightline.adapters.common import param, stage_log
+from sightline.provenance import write_parquet
+from sightline.report.index import write_index
+from sightline.report.tables import gt_table, write_csv, write_html_page
+
+
+def run_index(input, output, params, log) -> None:
+    """List every file in the index's folder (``reports/``); the inputs are all other targets."""
+    with stage_log(log, "index") as logger:
+        missing = [str(p) for p in input if not Path(p).exists()]
+        if missing:  # cannot happen under snakemake; guards direct calls
+            logger.warning("inputs missing: %s", ", ".join(missing))
+        reports_dir = Path(output[0]).parent
+        path = write_index(
+            reports_dir,
+            output[0],
+            dict(params.failed_sessions or {}),
+            list(params.simulated_sessions or []),
+        )
+        logger.info("wrote %s listing the reports under %s", path, reports_dir)
+
+
+def _read_optional_csv(path: str | None, logger) -> pl.DataFrame | None:
+    if not path or not Path(path).exists():
+        logger.warning("paper_comparison: %s missing; its rows are left out", path)
+        return None
+    return pl.read_csv(path, infer_schema_length=None)
+
+
+def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
+    """``reports/paper_comparison.{csv,html}``: every number and finding of the report."""
+    from sightline.report.paper_comparison import build_comparison
+
+    tol = dict(param(params, "comparison"))
+    with stage_log(log, "paper_comparison") as logger:
+        paper = yaml.safe_load(Path(input.paper).read_text())
+        names = [
+            "mc2d_static",
+            "mc2d_distance",
+            "mc2d_distance_bias",
+            "angle_sweep_2d",
+            "covariance_mapping",
+            "mc3d_static",
+            "mc3d_noise_sweep",
+            "mc3d_moving",
+        ]
+        frames: dict[str, pl.DataFrame | None] = {n: pl.read_parquet(input[n]) for n in names}
+        for n in ("zero_error_2d", "zero_error_3d", "field_summary"):
+            frames[n] = _read_optional_csv(input.get(n), logger)
+        df = build_comparison(frames, paper, tol, float(params.zero_error_2d_tolerance_m))
+        present = [f for f in [str(p) for p in input] if Path(f).exists()]
+        write_parquet(df, output.parquet, "paper_comparison", {"tolerances": tol}, present)
+        write_csv(df, output.csv)
+        n_ok = int((df["status"] == "agrees").sum())
+        by_sec = df.group_by("section", maintain_order=True).agg(
+            pl.len().alias("rows"),
+            (pl.col("status") == "agrees").sum().alias("agrees"),
+            (pl.col("status") == "differs").sum().alias("differs"),
+        )
+        notes = [
+            f"{df.height} rows: {n_ok} agree, {df.height - n_ok} differ. A numeric row agrees "
+            "when the report's "
+            "value lies within the reproduced value's Monte Carlo 95% interval widened by the "
+            "tolerance; a finding "
+            "(empty paper_value) agrees when the criterion in its note holds.",
+            "Chapter 6 rows compare against SIMULATED stand-in recordings, not the report's "
+            "field data.",
+            "Differences and their likely reasons are discussed in the README, section "
+            "'Results and departures from the report'.",
+        ]
+        gts = [
+            gt_table(by_sec, "Summary by section", decimals=0),
+            gt_table(df.drop("source"), "Paper comparison", decimals=4),
+        ]
+        write_html_page(output.html, "Reproduction of the reference report: comparison", gts, notes)
+        logger.info("paper_comparison: %d rows, %d agree", df.height, n_ok)

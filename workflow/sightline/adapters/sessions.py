@@ -1,0 +1,41 @@
+"""Rule adapter of the sessions family: ``check_session``.
+
+A session whose ``session.yaml`` is invalid fails here, alone, with the message naming the
+file, the key and what was expected; a valid one gets ``intermediate/<s>/session.json`` (the
+parsed spec).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from sightline.adapters.common import param, stage_log
+from sightline.errors import SessionError
+from sightline.provenance import write_json
+
+
+def targets(sessions: Mapping[str, Any], inter: str) -> list[str]:
+    """``session.json`` of every session; ``validation.json`` of every observer of valid ones."""
+    out = [f"{inter}/{sid}/session.json" for sid in sorted(sessions)]
+    for sid, session in sorted(sessions.items()):
+        if session.ok:
+            out += [f"{inter}/{sid}/{o}/validation.json" for o in session.observers()]
+    return out
+
+
+def run_check_session(input, output, params, wildcards, log) -> None:
+    """Rule ``check_session``: fail with the session's error, or write its parsed spec."""
+    with stage_log(log, "check_session") as logger:
+        error = param(params, "error")
+        if error:
+            raise SessionError(error)
+        spec = dict(param(params, "spec") or {})
+        logger.info("session %s: session.yaml is valid (kind %s)", wildcards.session, spec["kind"])
+        write_json(
+            {"session": wildcards.session, "spec": spec},
+            output[0],
+            "check_session",
+            {},
+            [input[0]],
+        )

@@ -1,0 +1,403 @@
+"""Intersection stage of a field test: every paired epoch, every method, with uncertainty.
+
+Methods (``intersection.methods``):
+
+* ``2d``: the report's field method, the closed-form 2-D law-of-sines intersection of two
+  horizontal bearings (Eq. 2-1..2-15, ``sightline.intersect.intersect_2d_law_of_sines``); for a
+  joint set of three or more observers, the 2-D least-squares point of their bearings (the
+  3-D solver with every line horizontal and in one plane). Altitude is not estimated.
+* ``ls3d``: the 3-D least-squares closest point of the lines of sight (Eq. 2-16..2-32),
+  unweighted;
+* ``ls3d_weighted``: the same with each line weighted by the inverse variance of its
+  perpendicular error at the target range (``sightline.uncertainty.weighted_ls``).
+
+Each solution carries its first-order covariance (``sightline.uncertainty``), the 1-sigma
+horizontal error ellipse, its latitude/longitude/altitude, the intersection angle and flags.
+A solution behind an observer, from lines closer to parallel than ``min_angle_deg``, or not
+finite is kept in the artifact but excluded from the statistics (``included = false``).
+
+Observer positions (``intersection.positions``): ``gps`` (the poses) or ``surveyed`` (the
+tape-measure positions about the target, constant, with ``surveyed_sigma_m``), which
+separates the orientation error from the GPS error.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import polars as pl
+from numpy.typing import NDArray
+
+from sightline import intersect as isect
+from sightline import uncertainty as unc
+from sightline.field.metrics import ONE_SIGMA_2D
+from sightline.geodesy import (
+    azel_to_enu,
+    azimuth_to_theta_deg,
+    enu_to_geodetic,
+    surveyed_position_enu,
+    wrap_deg,
+)
+
+METHODS = ("2d", "ls3d", "ls3d_weighted")
+POSITIONS = ("gps", "surveyed")
+
+INTERSECTIONS_SCHEMA = {
+    "set_id": pl.String,
+    "epoch": pl.Int64,
+    "method": pl.String,
+    "positions": pl.String,
+    "n_obs": pl.Int64,
+    "t_pair_s": pl.Float64,
+    "dt_max_s": pl.Float64,
+    "e_m": pl.Float64,
+    "n_m": pl.Float64,
+    "u_m": pl.Float64,
+    "lat_deg": pl.Float64,
+    "lon_deg": pl.Float64,
+    "alt_m": pl.Float64,
+    "cov_ee_m2": pl.Float64,
+    "cov_en_m2": pl.Float64,
+    "cov_nn_m2": pl.Float64,
+    "cov_eu_m2": pl.Float64,
+    "cov_nu_m2": pl.Float64,
+    "cov_uu_m2": pl.Float64,
+    "ellipse_a_m": pl.Float64,
+    "ellipse_b_m": pl.Float64,
+    "ellipse_azimuth_deg": pl.Float64,
+    "angle_deg": pl.Float64,
+    "min_range_m": pl.Float64,
+    "max_miss_m": pl.Float64,
+    "finite": pl.Boolean,
+    "behind_observer": pl.Boolean,
+    "near_parallel": pl.Boolean,
+    "included": pl.Boolean,
+    "flag": pl.String,
+}
+
+
+class LineSet:
+    """Lines of sight of one observer set at E epochs (K observers).
+
+    Attributes
+    ----------
+    p : ndarray (E, K, 3)
+        Observer positions, ENU m.
+    az, el : ndarray (E, K)
+        Pointing azimuth / elevation, deg (true north).
+    sig_pos : ndarray (E, K, 3)
+        Position standard deviations (e, n, u), m.
+    sig_az, sig_el : ndarray (E, K)
+        Pointing standard deviations, deg.
+    """
+
+    def __init__(self, p, az, el, sig_pos, sig_az, sig_el):
+        self.p = np.asarray(p, float)
+        self.az = np.asarray(az, float)
+        self.el = np.asarray(el, float)
+        self.sig_pos = np.asarray(sig_pos, float)
+        self.sig_az = np.asarray(sig_az, float)
+        self.sig_el = np.asarray(sig_el, float)
+
+    @property
+    def n_epochs(self) -> int:
+        return self.p.shape[0]
+
+    @property
+    def n_lines(self) -> int:
+        return self.p.shape[1]
+
+
+def intersection_angle_deg(az_deg: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Intersection angle (deg) of an epoch's horizontal lines of sight, shape (E, K) -> (E,).
+
+    For two lines the angle between their azimuths in [0, 180] (90 in the report's 90-degree
+    test). For more, the pairwise angle whose sine is largest (the best-conditioned pair).
+    """
+    az = np.asarray(az_deg, float)
+    k = az.shape[1]
+    best = np.full(az.shape[0], np.nan)
+    best_sin = np.full(az.shape[0], -1.0)
+    for i in range(k):
+        for j in range(i + 1, k):
+            ang = np.abs(wrap_deg(az[:, i] - az[:, j]))
+            s = np.abs(np.sin(np.radians(ang)))
+            better = s > best_sin
+            best = np.where(better, ang, best)
+            best_sin = np.where(better, s, best_sin)
+    return best
+
+
+def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
+    """2-D method: positions (E, 3) with NaN up, covariances (E, 3, 3), ranges (E, K)."""
+    e = lines.n_epochs
+    if lines.n_lines == 2:
+        p, az = lines.p, lines.az
+        sol = isect.intersect_2d_law_of_sines(
+            p[:, 0, 0],
+            p[:, 0, 1],
+            azimuth_to_theta_deg(az[:, 0]),
+            p[:, 1, 0],
+            p[:, 1, 1],
+            azimuth_to_theta_deg(az[:, 1]),
+        )
+        xy = np.column_stack([sol.x_m, sol.y_m])
+        ranges = np.column_stack([sol.range_a_m, sol.range_b_m])
+        sp = lines.sig_pos
+        cov2 = unc.intersection_2d_covariance(
+            p[:, 0, :2],
+            az[:, 0],
+            p[:, 1, :2],
+            az[:, 1],
+            unc.cov_from_sigmas(sp[:, 0, :2]),
+            unc.cov_from_sigmas(sp[:, 1, :2]),
+            np.radians(lines.sig_az[:, 0]) ** 2,
+            np.radians(lines.sig_az[:, 1]) ** 2,
+        )
+    else:
+        flat_p = lines.p.copy()
+        flat_p[..., 2] = 0.0
+        d = azel_to_enu(lines.az, np.zeros_like(lines.az))
+        sol3 = isect.intersect_ls(flat_p, d)
+        xy = sol3.point_m[:, :2]
+        ranges = sol3.range_m
+        sig = lines.sig_pos.copy()
+        sig[..., 2] = 0.0
+        cov3 = unc.ls_covariance_3d(
+            flat_p, d, unc.cov_from_sigmas(sig), np.radians(lines.sig_az) ** 2, 0.0
+        )
+        cov2 = cov3[:, :2, :2]
+    pos = np.column_stack([xy, np.full(e, np.nan)])
+    cov = np.full((e, 3, 3), np.nan)
+    cov[:, :2, :2] = cov2
+    return pos, cov, ranges
+
+
+def _solve_ls(lines: LineSet, weighted: bool) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """3-D LS: positions (E, 3), covariances (E, 3, 3), ranges (E, K), miss distances (E, K)."""
+    d = azel_to_enu(lines.az, lines.el)
+    first = isect.intersect_ls(lines.p, d)
+    weights = None
+    sol = first
+    if weighted:
+        # the weights of sightline.uncertainty.weighted_ls, kept for the covariance
+        sig_angle = np.radians(np.sqrt(0.5 * (lines.sig_az**2 + lines.sig_el**2)))
+        sig_pos = np.sqrt(np.mean(lines.sig_pos**2, axis=-1))
+        sol = unc.weighted_ls(lines.p, d, sig_angle, sig_pos)
+        rng = np.linalg.norm(first.point_m[:, None, :] - lines.p, axis=-1)
+        weights = unc.line_weights(rng, sig_angle, sig_pos)
+    cov = unc.ls_covariance_3d(
+        lines.p,
+        d,
+        unc.cov_from_sigmas(lines.sig_pos),
+        np.radians(lines.sig_az) ** 2,
+        np.radians(lines.sig_el) ** 2,
+        weights=weights,
+    )
+    return sol.point_m, cov, sol.range_m, sol.distance_m
+
+
+def solve_lines(lines: LineSet, method: str, min_angle_deg: float) -> dict[str, NDArray[Any]]:
+    """Solve one observer set's epochs with one method and flag the solutions.
+
+    Returns a mapping of the ``INTERSECTIONS_SCHEMA`` geometry columns (ENU, covariance,
+    ellipse, angle, ranges, flags) as arrays of length E.
+    """
+    if method not in METHODS:
+        raise ValueError(f"intersection.methods: unknown method {method!r}; expected {METHODS}")
+    e = lines.n_epochs
+    if method == "2d":
+        pos, cov, ranges = _solve_2d(lines)
+        miss = np.zeros((e, lines.n_lines))
+    else:
+        pos, cov, ranges, miss = _solve_ls(lines, weighted=method == "ls3d_weighted")
+    angle = intersection_angle_deg(lines.az)
+    near_parallel = np.abs(np.sin(np.radians(angle))) < np.sin(np.radians(min_angle_deg))
+    finite = np.all(np.isfinite(pos[:, :2]), axis=1)
+    behind = finite & np.any(ranges < 0, axis=1)
+    included = finite & ~near_parallel & ~behind
+    flag = np.where(
+        ~finite,
+        "degenerate",
+        np.where(near_parallel, "near_parallel", np.where(behind, "behind_observer", "ok")),
+    )
+    ell = one_sigma_ellipse(cov[:, :2, :2])
+    return {
+        "e_m": pos[:, 0],
+        "n_m": pos[:, 1],
+        "u_m": pos[:, 2],
+        "cov_ee_m2": cov[:, 0, 0],
+        "cov_en_m2": cov[:, 0, 1],
+        "cov_nn_m2": cov[:, 1, 1],
+        "cov_eu_m2": cov[:, 0, 2],
+        "cov_nu_m2": cov[:, 1, 2],
+        "cov_uu_m2": cov[:, 2, 2],
+        "ellipse_a_m": ell[:, 0],
+        "ellipse_b_m": ell[:, 1],
+        "ellipse_azimuth_deg": ell[:, 2],
+        "angle_deg": angle,
+        "min_range_m": np.min(ranges, axis=1),
+        "max_miss_m": np.max(miss, axis=1),
+        "finite": finite,
+        "behind_observer": behind,
+        "near_parallel": near_parallel & finite,
+        "included": included,
+        "flag": flag,
+    }
+
+
+def one_sigma_ellipse(cov_en: NDArray) -> NDArray[np.float64]:
+    """1-sigma semi-axes (m) and major-axis azimuth (deg) of (..., 2, 2) EN covariances.
+
+    Returns (..., 3); NaN where the covariance is not finite.
+    """
+    c = np.asarray(cov_en, float)
+    ok = np.all(np.isfinite(c), axis=(-2, -1))
+    safe = np.where(ok[..., None, None], c, np.eye(2))
+    a, b, az = unc.error_ellipse(safe, prob=ONE_SIGMA_2D)
+    out = np.stack([a, b, az], axis=-1)
+    return np.where(ok[..., None], out, np.nan)
+
+
+def surveyed_positions(
+    target_enu: NDArray[np.float64],
+    surveyed: Mapping[str, Mapping[str, float]],
+    observers: Sequence[str],
+    mean_gps_u: Mapping[str, float],
+) -> NDArray[np.float64] | None:
+    """Tape-measure observer positions (K, 3) in ENU, or None when any observer lacks them.
+
+    Horizontal: the target plus ``surveyed_position_enu(distance_m, bearing_deg)``. Up: the
+    target's up plus ``height_m`` when given, else the observer's mean GPS up.
+    """
+    out = []
+    for o in observers:
+        s = surveyed.get(o)
+        if not s:
+            return None
+        en = target_enu[:2] + surveyed_position_enu(s["distance_m"], s["bearing_deg"])
+        u = target_enu[2] + s["height_m"] if s.get("height_m") is not None else mean_gps_u[o]
+        out.append([en[0], en[1], u])
+    return np.asarray(out, float)
+
+
+def intersect_session(
+    pairs: pl.DataFrame,
+    poses: Mapping[str, pl.DataFrame],
+    origin: tuple[float, float, float],
+    params: Mapping[str, Any],
+    target_enu: NDArray[np.float64] | None = None,
+    surveyed: Mapping[str, Mapping[str, float]] | None = None,
+) -> tuple[pl.DataFrame, dict[str, Any]]:
+    """All intersections of a session.
+
+    Parameters
+    ----------
+    pairs : polars.DataFrame
+        ``pairs.parquet`` (``sightline.field.pairing.PAIRS_SCHEMA``).
+    poses : mapping observer -> polars.DataFrame
+        ``pose.parquet`` of each observer (row order as referenced by ``pose_row``).
+    origin : (lat_deg, lon_deg, alt_m)
+        ENU origin shared by the poses.
+    params : mapping
+        The ``intersection`` config section: ``methods``, ``positions``, ``min_angle_deg``,
+        ``surveyed_sigma_m``.
+    target_enu : ndarray (3,), optional
+        The target in the session ENU frame (needed for surveyed positions).
+    surveyed : mapping observer -> {distance_m, bearing_deg[, height_m]}, optional
+
+    Returns
+    -------
+    intersections : polars.DataFrame
+        ``INTERSECTIONS_SCHEMA``, sorted by set, method, positions, epoch.
+    counts : dict
+        Per group ``set/method/positions``: solutions, included, behind observer, near
+        parallel, degenerate; and groups that could not be formed, with the reason.
+    """
+    frames: list[pl.DataFrame] = []
+    counts: dict[str, Any] = {"groups": {}, "skipped": {}}
+    surveyed = surveyed or {}
+    for sid in sorted(pairs["set_id"].unique().to_list()) if pairs.height else []:
+        grp = pairs.filter(pl.col("set_id") == sid).sort("epoch")
+        observers = grp["observers"][0].to_list()
+        rows = np.asarray(grp["pose_row"].to_list(), dtype=np.int64)
+        cols = {
+            c: np.column_stack(
+                [poses[o][c].to_numpy()[rows[:, k]] for k, o in enumerate(observers)]
+            )
+            for c in (
+                "e_m",
+                "n_m",
+                "u_m",
+                "sigma_e_m",
+                "sigma_n_m",
+                "sigma_u_m",
+                "azimuth_deg",
+                "elevation_deg",
+                "sigma_azimuth_deg",
+                "sigma_elevation_deg",
+            )
+        }
+        p_gps = np.stack([cols["e_m"], cols["n_m"], cols["u_m"]], axis=-1)
+        sig_gps = np.stack([cols["sigma_e_m"], cols["sigma_n_m"], cols["sigma_u_m"]], axis=-1)
+        mean_u = {o: float(poses[o]["u_m"].mean()) for o in observers}
+        for positions in params["positions"]:
+            if positions == "gps":
+                p, sig_p = p_gps, sig_gps
+            else:
+                sp = (
+                    surveyed_positions(target_enu, surveyed, observers, mean_u)
+                    if target_enu is not None
+                    else None
+                )
+                if sp is None:
+                    counts["skipped"][f"{sid}/*/surveyed"] = (
+                        "no target or no surveyed position for every observer of the set"
+                    )
+                    continue
+                p = np.broadcast_to(sp, p_gps.shape).copy()
+                sig_p = np.full(p.shape, float(params["surveyed_sigma_m"]))
+            lines = LineSet(
+                p,
+                cols["azimuth_deg"],
+                cols["elevation_deg"],
+                sig_p,
+                cols["sigma_azimuth_deg"],
+                cols["sigma_elevation_deg"],
+            )
+            for method in params["methods"]:
+                sol = solve_lines(lines, method, params["min_angle_deg"])
+                enu = np.column_stack([sol["e_m"], sol["n_m"], np.nan_to_num(sol["u_m"])])
+                if method == "2d":  # horizontal solution: convert at the observers' mean up
+                    enu[:, 2] = p[:, :, 2].mean(axis=1)
+                geo = enu_to_geodetic(np.nan_to_num(enu), *origin).reshape(-1, 3)
+                bad = ~np.all(np.isfinite(enu[:, :2]), axis=1)
+                geo[bad] = np.nan
+                n = grp.height
+                frame = {
+                    "set_id": [sid] * n,
+                    "epoch": grp["epoch"].to_numpy(),
+                    "method": [method] * n,
+                    "positions": [positions] * n,
+                    "n_obs": grp["n_obs"].to_numpy(),
+                    "t_pair_s": grp["t_pair_s"].to_numpy(),
+                    "dt_max_s": grp["dt_max_s"].to_numpy(),
+                    **{k: sol[k] for k in ("e_m", "n_m", "u_m")},
+                    "lat_deg": geo[:, 0],
+                    "lon_deg": geo[:, 1],
+                    "alt_m": np.where(np.isfinite(sol["u_m"]), geo[:, 2], np.nan),
+                    **{k: v for k, v in sol.items() if k not in ("e_m", "n_m", "u_m")},
+                }
+                df = pl.DataFrame(frame, schema=INTERSECTIONS_SCHEMA, strict=False)
+                frames.append(df)
+                counts["groups"][f"{sid}/{method}/{positions}"] = {
+                    "solutions": n,
+                    "included": int(sol["included"].sum()),
+                    "behind_observer": int(sol["behind_observer"].sum()),
+                    "near_parallel": int(sol["near_parallel"].sum()),
+                    "degenerate": int((~sol["finite"]).sum()),
+                }
+    out = pl.concat(frames) if frames else pl.DataFrame(schema=INTERSECTIONS_SCHEMA)
+    return out.sort(["set_id", "method", "positions", "epoch"]), counts

@@ -1,0 +1,246 @@
+"""Session discovery and ``session.yaml`` validation.
+
+A folder under ``raw/`` is a session when it holds a ``session.yaml``; its id is the folder
+name. Each ``session.yaml`` is validated against ``workflow/schemas/session.schema.yaml``;
+a problem is reported with the file, the key and what was expected, and only stops that
+session.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from sightline.errors import ConfigError, SessionError
+
+SCHEMA_DIR = Path(__file__).resolve().parents[2] / "schemas"
+SESSION_ID = re.compile(r"^[A-Za-z0-9_-]+$")
+CALIBRATION_KINDS = ("magnetometer_sweep", "gyro_stationary", "gps_static")
+
+
+@dataclass(frozen=True)
+class Session:
+    """A discovered session: its id, folder, parsed ``session.yaml`` and any error."""
+
+    id: str
+    folder: Path
+    spec: dict[str, Any] = field(default_factory=dict)
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+    @property
+    def kind(self) -> str | None:
+        return self.spec.get("kind")
+
+    def observers(self) -> list[str]:
+        """Observer ids (sorted) of a field test; ``["main"]`` for a calibration session."""
+        if self.kind == "field_test":
+            return sorted(self.spec.get("observers", {}))
+        return ["main"]
+
+    def observer_spec(self, observer: str) -> dict[str, Any]:
+        """The observer's block (``log``, ``format``, ...); a calibration session's own keys."""
+        if self.kind == "field_test":
+            return dict(self.spec["observers"][observer])
+        return {k: self.spec[k] for k in ("log", "format", "clock_offset_s") if k in self.spec}
+
+    def log_path(self, observer: str) -> Path:
+        return self.folder / self.observer_spec(observer)["log"]
+
+
+def load_schema(name: str) -> dict[str, Any]:
+    """Load a YAML JSON-schema from ``workflow/schemas``."""
+    return yaml.safe_load((SCHEMA_DIR / name).read_text())
+
+
+def _key_path(error: jsonschema.ValidationError) -> str:
+    parts = [str(p) for p in error.absolute_path]
+    return ".".join(parts) if parts else "<top level>"
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    """One line: which key, what was expected, what was found."""
+    if error.validator == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed))
+        return (
+            f"key '{_key_path(error)}': unknown key(s) {extra}; allowed keys are {allowed}"
+            if allowed
+            else f"key '{_key_path(error)}': {error.message}"
+        )
+    if error.validator == "enum":
+        return (
+            f"key '{_key_path(error)}': expected one of {error.validator_value}, "
+            f"got {error.instance!r}"
+        )
+    return f"key '{_key_path(error)}': {error.message}"
+
+
+def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
+    """All schema violations of ``instance``, each as 'key ...: expected ...'."""
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(instance), key=lambda e: list(map(str, e.path)))
+    return [_describe(e) for e in errors]
+
+
+def _plain(value: Any) -> Any:
+    """YAML dates (``date: 2018-08-20`` unquoted) as ISO strings, recursively."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    if isinstance(value, (datetime.date, datetime.datetime)):
+        return value.isoformat()
+    return value
+
+
+def read_yaml(path: Path) -> Any:
+    """Parse a YAML file; a syntax error names the file, line and column."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SessionError(f"{path}: cannot be read as UTF-8 text: {exc}") from exc
+    try:
+        return _plain(yaml.safe_load(text))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise SessionError(f"{path}:{where}: not valid YAML: {problem}") from exc
+
+
+def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate a parsed ``session.yaml`` and the files it names; raise ``SessionError``."""
+    if not isinstance(spec, dict):
+        raise SessionError(f"{path}: expected a mapping of keys (kind, observers, ...)")
+    problems = schema_errors(spec, schema)
+    if problems:
+        raise SessionError(f"{path}: " + "; ".join(problems))
+    folder = path.parent
+    logs = (
+        [(f"observers.{o}.log", b["log"]) for o, b in sorted(spec["observers"].items())]
+        if spec["kind"] == "field_test"
+        else [("log", spec["log"])]
+    )
+    for key, rel in logs:
+        target = folder / rel
+        if not target.exists():
+            raise SessionError(f"{path}: key '{key}': log file {target} does not exist")
+        if target.is_dir() and spec_format(spec, key) not in (None, "csv"):
+            raise SessionError(
+                f"{path}: key '{key}': {target} is a folder; only the csv format has one file "
+                "per stream in a folder"
+            )
+    window = spec.get("window_s")
+    if window is not None and not window[0] < window[1]:
+        raise SessionError(
+            f"{path}: key 'window_s': expected [start, end] with start < end, got {window}"
+        )
+    for o, block in sorted(spec.get("observers", {}).items()):
+        axis = block.get("pointing_axis")
+        if axis is not None and not any(abs(a) > 0 for a in axis):
+            raise SessionError(
+                f"{path}: key 'observers.{o}.pointing_axis': expected a non-zero vector, got {axis}"
+            )
+    return spec
+
+
+def spec_format(spec: Mapping[str, Any], log_key: str) -> str | None:
+    """The ``format:`` beside the ``log:`` named by ``log_key`` (``observers.A.log`` | ``log``)."""
+    if log_key == "log":
+        return spec.get("format")
+    observer = log_key.split(".")[1]
+    return spec["observers"][observer].get("format")
+
+
+def load_session(folder: Path, schema: Mapping[str, Any] | None = None) -> Session:
+    """Load one session folder; never raises, the error is kept on the ``Session``."""
+    folder = Path(folder)
+    path = folder / "session.yaml"
+    if not SESSION_ID.match(folder.name):
+        return Session(
+            folder.name,
+            folder,
+            error=f"{folder}: session id '{folder.name}' must use only letters, digits, _ and -",
+        )
+    try:
+        spec = validate_session_spec(
+            path, read_yaml(path), schema or load_schema("session.schema.yaml")
+        )
+    except SessionError as exc:
+        return Session(folder.name, folder, error=str(exc))
+    return Session(folder.name, folder, spec=spec)
+
+
+def discover_sessions(
+    raw_dir: str | Path,
+    config: Mapping[str, Any] | None = None,
+    config_schema: Mapping[str, Any] | None = None,
+) -> dict[str, Session]:
+    """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted.
+
+    With ``config`` and ``config_schema``, a session whose ``params:`` override makes the
+    config invalid is returned with that error too (so that it fails alone, like a malformed
+    ``session.yaml``, instead of stopping the DAG when its parameters are first needed).
+    """
+    raw_dir = Path(raw_dir)
+    if not raw_dir.is_dir():
+        return {}
+    schema = load_schema("session.schema.yaml")
+    found = sorted(p.parent for p in raw_dir.glob("*/session.yaml"))
+    sessions = {folder.name: load_session(folder, schema) for folder in found}
+    if config is not None and config_schema is not None:
+        for sid, session in sessions.items():
+            if not session.ok:
+                continue
+            try:
+                session_config(config, session, config_schema)
+            except ConfigError as exc:
+                sessions[sid] = Session(session.id, session.folder, session.spec, str(exc))
+    return sessions
+
+
+def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
+    """Return ``base`` with ``override`` merged in, recursively for nested mappings."""
+    out = copy.deepcopy(dict(base))
+    for key, value in override.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def session_config(
+    config: Mapping[str, Any], session: Session, config_schema: Mapping[str, Any]
+) -> dict[str, Any]:
+    """The config as seen by one session: ``config.yaml`` with the session's ``params:``.
+
+    Raises ``ConfigError`` naming the session file and key when the override is invalid.
+    """
+    override = session.spec.get("params") or {}
+    unknown = sorted(set(override) - set(config))
+    if unknown:
+        raise ConfigError(
+            f"{session.folder / 'session.yaml'}: key 'params': unknown config section(s) "
+            f"{unknown}; expected some of {sorted(config)}"
+        )
+    merged = deep_merge(config, override)
+    problems = schema_errors(merged, config_schema)
+    if problems:
+        raise ConfigError(
+            f"{session.folder / 'session.yaml'}: key 'params' makes the config invalid: "
+            + "; ".join(problems)
+        )
+    return merged

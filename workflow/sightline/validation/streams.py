@@ -1,0 +1,682 @@
+"""Validation of canonical streams: what is dropped, what is repaired, whether the log serves.
+
+``validate_streams`` takes the streams a reader produced (``sightline.io``) and returns the
+validated streams, one row per dropped or repaired source line (with its reason), and a
+JSON-able report. Checks, in order, per stream:
+
+1. **structure**: the pandera model of the stream (``sightline.validation.models``);
+2. **time base**: a row whose stamp is Unix time in a since-boot stream (or the reverse) is
+   dropped (``time_base_outlier``); a whole stream on another base than the inertial streams
+   (e.g. Unix-ms GPS in a boot-ms log) cannot be placed on the log's clock: the session fails
+   (``foreign_time_base: fail``, default) or the stream is aligned by its first sample and
+   flagged (``align_start``);
+3. **order**: rows are sorted by time; rows whose stamp is earlier than a previous row of
+   the same stream are counted and recorded as repaired (``out_of_order``);
+4. **duplicates**: exact duplicates (same stamp, same values) are dropped (``duplicate``),
+   keeping the first; equal stamps with different values are kept and counted;
+5. **physical ranges** (pandera checks named after the reason): accelerometer norm,
+   gyroscope rate, magnetometer magnitude, latitude, longitude, altitude, GPS accuracy,
+   exact (0, 0) fixes, quaternion norm;
+6. **NaN**: rows holding a NaN are *kept* (the calibrate stage fills them with the last valid
+   value, report Section 4.1) and counted per column; a required stream with more than
+   ``max_nan_fraction`` NaN rows is not usable;
+7. **clock agreement between streams**: the inertial streams must start and end together
+   within ``clock_disagreement_s`` (GPS must overlap them). A stream offset by a constant is
+   detected; when the offset is within the tolerance of exactly 2^k s (k >= the configured
+   minimum, e.g. 2^17 s = 131 072 s) and ``correct_power_of_two_offsets`` is true, its
+   ``t_s`` is shifted by exactly 2^k s and every row is recorded as repaired
+   (``clock_offset_corrected``); any other disagreement makes the log unusable: misaligned
+   streams are never fused silently;
+8. **rate and gaps**: median and mean sampling rate, gaps longer than the threshold;
+9. **window and counts**: each required stream must have ``min_samples`` finite samples inside
+   the session's ``window_s``; GPS fixes are counted (per provider).
+
+After the clock checks ``t_s`` is re-zeroed on the earliest validated sample; the report gives
+the shift and the raw stamp of ``t_s = 0`` (``t0_raw``).
+
+Per session kind, ``kind_overrides`` may replace limits: a magnetometer sweep's raw readings
+carry the phone's hard-iron offset, which in some orientations nearly cancels the Earth's
+field (the bundled sweep reads down to 7.7 uT), so its lower magnitude bound is 1 uT, not 10:
+dropping those readings would bias the sphere fit of the calibration.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandera.polars as pa
+import polars as pl
+
+from sightline.errors import LogError
+from sightline.io.canonical import (
+    IMU_STREAMS,
+    REJECTED_SCHEMA,
+    REQUIRED_VALUES,
+    STREAM_NAMES,
+    STREAMS,
+    UNIX_TIME_MIN_S,
+    VALUE_COLUMNS,
+    empty_rejected,
+)
+from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
+
+#: defaults of the config section ``validation`` (config/config.yaml holds the same values)
+DEFAULTS: dict[str, Any] = {
+    "required_streams": {
+        "field_test": ["acc", "mag", "gps"],
+        "magnetometer_sweep": ["mag"],
+        "gyro_stationary": ["gyr"],
+        "gps_static": ["gps"],
+    },
+    "min_samples": {"acc": 50, "gyr": 50, "mag": 50, "gps": 1, "ori": 1},
+    "acc_norm_min_mps2": 1.0,
+    "acc_norm_max_mps2": 80.0,
+    "gyro_max_rad_s": 35.0,
+    "mag_min_uT": 10.0,
+    "mag_max_uT": 200.0,
+    "lat_range_deg": [-90.0, 90.0],
+    "lon_range_deg": [-180.0, 180.0],
+    "alt_range_m": [-500.0, 9000.0],
+    "reject_null_island": True,
+    "ori_norm_tolerance": 0.05,
+    "max_nan_fraction": 0.5,
+    "gap_threshold_s": 0.5,
+    "gps_gap_threshold_s": 5.0,
+    "clock_disagreement_s": 2.0,
+    "correct_power_of_two_offsets": True,
+    "power_of_two_min_exponent": 10,
+    "foreign_time_base": "fail",
+    "max_gaps_listed": 20,
+    "kind_overrides": {"magnetometer_sweep": {"mag_min_uT": 1.0}},
+}
+
+KINDS = ("field_test", "magnetometer_sweep", "gyro_stationary", "gps_static")
+
+
+@dataclass
+class ValidationResult:
+    """Validated streams, rejected/repaired rows (``text`` empty until filled), the report."""
+
+    streams: dict[str, pl.DataFrame]
+    rejected: pl.DataFrame
+    report: dict[str, Any]
+    problems: list[str] = field(default_factory=list)
+
+    @property
+    def usable(self) -> bool:
+        return not self.problems
+
+
+def _finite_rows(stream: str) -> pl.Expr:
+    return pl.all_horizontal([pl.col(c).is_finite() for c in REQUIRED_VALUES[stream]])
+
+
+def _rows(stream: str, df: pl.DataFrame, reason: str, action: str) -> pl.DataFrame:
+    return df.select(
+        pl.lit(stream).alias("stream"),
+        pl.col("line"),
+        pl.lit(reason).alias("reason"),
+        pl.lit(action).alias("action"),
+        pl.lit("").alias("text"),
+    )
+
+
+def _reason_counts(rej: pl.DataFrame, action: str) -> dict[str, int]:
+    sel = rej.filter(pl.col("action") == action)
+    return {
+        r["reason"]: int(r["len"])
+        for r in sel.group_by("reason").len().sort("reason").iter_rows(named=True)
+    }
+
+
+def _base_mask(df: pl.DataFrame, unit_s: float, base: str) -> pl.Series:
+    unix = df["t_raw"] * unit_s > UNIX_TIME_MIN_S
+    return unix if base == "unix" else ~unix
+
+
+def _stream_base(df: pl.DataFrame, unit_s: float) -> str:
+    unix = int((df["t_raw"] * unit_s > UNIX_TIME_MIN_S).sum())
+    return "unix" if unix > df.height - unix else "boot"
+
+
+def _clean_stream(
+    stream: str,
+    df: pl.DataFrame,
+    unit_s: float,
+    log_base: str,
+    limits: Mapping[str, Any],
+) -> tuple[pl.DataFrame, list[pl.DataFrame], dict[str, Any]]:
+    """Steps 2-5 for one stream: time-base outliers, order, duplicates, ranges."""
+    rej: list[pl.DataFrame] = []
+    stats: dict[str, Any] = {"rows_read": df.height}
+    df = df.sort("line")
+    stream_base = _stream_base(df, unit_s) if df.height else log_base
+    stats["time_base"] = stream_base
+    if df.height:
+        keep = _base_mask(df, unit_s, stream_base)
+        rej.append(_rows(stream, df.filter(~keep), "time_base_outlier", "dropped"))
+        df = df.filter(keep)
+    # order: a row earlier than some previous row of the stream (in file order)
+    prev_max = df["t_raw"].cum_max().shift(1)
+    late = (df["t_raw"] < prev_max).fill_null(False)
+    stats["out_of_order"] = int(late.sum())
+    rej.append(_rows(stream, df.filter(late), "out_of_order", "repaired"))
+    df = df.sort("t_raw", "line")
+    # exact duplicates: same stamp and values; keep the first line
+    values = list(VALUE_COLUMNS[stream])
+    key = pl.struct("t_raw", *values)
+    dup = df.select(key.is_first_distinct().not_()).to_series()
+    rej.append(_rows(stream, df.filter(dup), "duplicate", "dropped"))
+    df = df.filter(~dup)
+    stats["same_time_different_values"] = int(df["t_raw"].is_duplicated().sum())
+    # physical ranges (pandera checks named after the reason)
+    if df.height:
+        fails = failing_rows(range_schema(stream, limits), df)
+        if fails.height:
+            idx = pl.Series("i", np.arange(df.height, dtype=np.uint32))
+            tagged = df.with_columns(idx).join(fails.rename({"index": "i"}), on="i", how="left")
+            for reason in fails["check"].unique().sort().to_list():
+                rej.append(
+                    _rows(stream, tagged.filter(pl.col("check") == reason), reason, "dropped")
+                )
+            df = tagged.filter(pl.col("check").is_null()).drop("i", "check")
+    return df, rej, stats
+
+
+def _span(df: pl.DataFrame) -> tuple[float, float] | None:
+    if df.height == 0:
+        return None
+    return float(df["t_s"].min()), float(df["t_s"].max())
+
+
+def _power_of_two(offset_s: float, tol_s: float, min_exp: int) -> float | None:
+    """The signed 2^k (k >= min_exp) within ``tol_s`` of ``offset_s``, else None."""
+    if not math.isfinite(offset_s) or abs(offset_s) < 2.0**min_exp - tol_s:
+        return None
+    k = round(math.log2(abs(offset_s)))
+    for kk in (k - 1, k, k + 1):
+        if kk >= min_exp and abs(abs(offset_s) - 2.0**kk) <= tol_s:
+            return math.copysign(2.0**kk, offset_s)
+    return None
+
+
+def _agrees(stream: str, span: tuple[float, float], ref: tuple[float, float], thr: float) -> bool:
+    if stream == "gps":  # GPS must overlap the inertial span (first fix may come late)
+        return span[0] <= ref[1] + thr and span[1] >= ref[0] - thr
+    return abs(span[0] - ref[0]) <= thr and abs(span[1] - ref[1]) <= thr
+
+
+def check_clocks(
+    streams: Mapping[str, pl.DataFrame], limits: Mapping[str, Any], skip: Sequence[str] = ()
+) -> tuple[dict[str, float], dict[str, Any], list[str], list[str]]:
+    """Compare the streams' time spans; find constant offsets and exact power-of-two ones.
+
+    Returns
+    -------
+    corrections, report, problems, warnings
+        ``corrections``: seconds to subtract from a stream's ``t_s``; ``report``: reference
+        streams, spans and per-stream status (``reference``, ``ok``, ``corrected``,
+        ``span_mismatch``, ``disagrees``).
+    """
+    thr = float(limits["clock_disagreement_s"])
+    min_exp = int(limits["power_of_two_min_exponent"])
+    spans = {s: _span(df) for s, df in streams.items() if s not in skip and df.height}
+    imu = [s for s in IMU_STREAMS if s in spans]
+    report: dict[str, Any] = {"threshold_s": thr, "streams": {}}
+    corrections: dict[str, float] = {}
+    problems: list[str] = []
+    warnings: list[str] = []
+    if not imu:
+        report["reference"] = []
+        for s, sp in spans.items():
+            report["streams"][s] = {"start_s": sp[0], "end_s": sp[1], "status": "ok"}
+        return corrections, report, problems, warnings
+    priority = ("gyr", "mag", "acc", "ori")
+    groups = []
+    for c in sorted(imu, key=priority.index):
+        group = [s for s in imu if _agrees(s, spans[s], spans[c], thr)]
+        groups.append(group)
+    ref_group = max(groups, key=len)  # first of the largest: priority order breaks ties
+    ref = (
+        float(np.median([spans[s][0] for s in ref_group])),
+        float(np.median([spans[s][1] for s in ref_group])),
+    )
+    report["reference"] = ref_group
+    report["reference_span_s"] = list(ref)
+    for s, sp in spans.items():
+        entry: dict[str, Any] = {"start_s": sp[0], "end_s": sp[1]}
+        ds, de = sp[0] - ref[0], sp[1] - ref[1]
+        entry["start_offset_s"], entry["end_offset_s"] = ds, de
+        if s in ref_group:
+            entry["status"] = "reference"
+        elif _agrees(s, sp, ref, thr):
+            entry["status"] = "ok"
+        else:
+            constant = s == "gps" or abs(ds - de) <= thr
+            offset = 0.5 * (ds + de) if s != "gps" else ds
+            p2 = None
+            if constant:
+                for cand in (ds, de) if s == "gps" else (offset,):
+                    p2 = _power_of_two(cand, thr, min_exp)
+                    if p2 is not None and _agrees(s, (sp[0] - p2, sp[1] - p2), ref, thr):
+                        break
+                    p2 = None
+            ref_names = "/".join(ref_group)
+            if p2 is not None and limits["correct_power_of_two_offsets"]:
+                corrections[s] = p2
+                k = int(round(math.log2(abs(p2))))
+                entry.update(status="corrected", offset_s=offset, correction_s=-p2, power_of_two=k)
+                warnings.append(
+                    f"{STREAM_NAMES[s]} stamps were offset by {offset:+.3f} s from {ref_names}: "
+                    f"corrected by exactly {-p2:+.0f} s (2^{k} s)"
+                )
+            elif constant or not _overlaps(sp, ref):
+                entry.update(status="disagrees", offset_s=offset)
+                hint = (
+                    f" (exactly 2^{int(round(math.log2(abs(p2))))} s, but "
+                    "correct_power_of_two_offsets is false)"
+                    if p2 is not None
+                    else ""
+                )
+                problems.append(
+                    f"clock disagreement: {STREAM_NAMES[s]} is offset by {offset:+.3f} s from "
+                    f"{ref_names}{hint}; misaligned streams are not fused"
+                )
+            else:
+                entry["status"] = "span_mismatch"
+                warnings.append(
+                    f"{STREAM_NAMES[s]} spans {sp[0]:.3f}..{sp[1]:.3f} s, the reference "
+                    f"{ref_names} {ref[0]:.3f}..{ref[1]:.3f} s (started late or stopped early; "
+                    "not a constant clock offset)"
+                )
+        report["streams"][s] = entry
+    return corrections, report, problems, warnings
+
+
+def _overlaps(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    return a[0] <= b[1] and a[1] >= b[0]
+
+
+def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Mapping[str, Any]) -> dict[str, Any]:
+    thr = limits["gps_gap_threshold_s"] if stream == "gps" else limits["gap_threshold_s"]
+    out: dict[str, Any] = {"gap_threshold_s": thr}
+    if df.height < 2:
+        out.update(rate_hz=None, rate_hz_mean=None, gaps=0, max_gap_s=None, gap_list=[])
+        return out
+    t = df["t_s"].to_numpy()
+    dt = np.diff(t)
+    pos = dt[dt > 0]
+    span = float(t[-1] - t[0])
+    out["rate_hz"] = float(1.0 / np.median(pos)) if pos.size else None
+    out["rate_hz_mean"] = float((t.size - 1) / span) if span > 0 else None
+    big = np.flatnonzero(dt > thr)
+    out["gaps"] = int(big.size)
+    out["max_gap_s"] = float(dt.max())
+    order = big[np.argsort(-dt[big], kind="stable")][: int(limits["max_gaps_listed"])]
+    out["gap_list"] = [
+        {"start_s": float(t[i]), "duration_s": float(dt[i])} for i in sorted(order.tolist())
+    ]
+    return out
+
+
+def _nan_stats(stream: str, df: pl.DataFrame) -> dict[str, Any]:
+    cols = [c for c, dt in VALUE_COLUMNS[stream].items() if dt == pl.Float64]
+    n = df.height
+    fractions = {}
+    for c in cols:
+        nan = int(df[c].is_nan().sum()) if n else 0
+        fractions[c] = nan / n if n else 0.0
+    nan_rows = (
+        int(
+            df.select(pl.any_horizontal([pl.col(c).is_nan() for c in REQUIRED_VALUES[stream]]))
+            .to_series()
+            .sum()
+        )
+        if n
+        else 0
+    )
+    return {
+        "nan_fraction": fractions,
+        "nan_rows": nan_rows,
+        "nan_row_fraction": nan_rows / n if n else 0.0,
+    }
+
+
+def validate_streams(
+    streams: Mapping[str, pl.DataFrame],
+    info: Mapping[str, Any],
+    limits: Mapping[str, Any],
+    kind: str = "field_test",
+    window_s: Sequence[float] | None = None,
+    source: str = "log",
+) -> ValidationResult:
+    """Validate the canonical streams of one log.
+
+    Parameters
+    ----------
+    streams : mapping str -> DataFrame
+        One canonical frame per stream (``sightline.io``), as read.
+    info : mapping
+        The reader's ``info`` (``time_unit_s``, ``time_base``, ``t0_raw``, ``sources``, ...).
+    limits : mapping
+        The config section ``validation`` (see ``DEFAULTS``).
+    kind : str
+        Session kind; selects the required streams.
+    window_s : (start, end), optional
+        Analysis window in seconds from the log's start; None: the whole log.
+    source : str
+        The log's path, used in every message.
+
+    Returns
+    -------
+    ValidationResult
+        ``problems`` lists every reason the log cannot serve (each naming ``source``).
+    """
+    limits = {**limits, **(limits.get("kind_overrides") or {}).get(kind, {})}
+    unit = float(info["time_unit_s"])
+    log_base = str(info["time_base"])
+    required = list(limits["required_streams"].get(kind, []))
+    problems: list[str] = []
+    warnings: list[str] = []
+    rejected: list[pl.DataFrame] = [empty_rejected()]
+    clean: dict[str, pl.DataFrame] = {}
+    stats: dict[str, dict[str, Any]] = {}
+    for s in STREAMS:
+        df = streams[s]
+        try:
+            STREAM_MODELS[s].validate(df, lazy=True)
+        except (pa.errors.SchemaErrors, pa.errors.SchemaError) as exc:
+            raise LogError(
+                f"{source}: stream {s} does not match the canonical schema: {exc}"
+            ) from exc
+        clean[s], rej, stats[s] = _clean_stream(s, df, unit, log_base, limits)
+        rejected.extend(rej)
+    # whole streams on a foreign time base
+    foreign = [s for s in STREAMS if clean[s].height and stats[s]["time_base"] != log_base]
+    for s in foreign:
+        stats[s]["foreign_time_base"] = True
+        if limits["foreign_time_base"] == "align_start":
+            warnings.append(
+                f"{STREAM_NAMES[s]} is on {stats[s]['time_base']} time, the log on {log_base} "
+                "time: aligned by its first sample (foreign_time_base: align_start)"
+            )
+        else:
+            msg = (
+                f"{STREAM_NAMES[s]} stamps are {stats[s]['time_base']} time but the log's "
+                f"inertial streams are {log_base} time: the streams cannot be aligned "
+                "(set validation.foreign_time_base: align_start to align them by their first "
+                "sample)"
+            )
+            if s in required:
+                problems.append(msg)
+            else:
+                warnings.append(msg + f"; {STREAM_NAMES[s]} dropped")
+                rejected.append(_rows(s, clean[s], "foreign_time_base", "dropped"))
+                clean[s] = clean[s].clear()
+    # clock agreement; corrections by exact powers of two
+    corrections, clock, clock_problems, clock_warnings = check_clocks(clean, limits, skip=foreign)
+    problems += clock_problems
+    warnings += clock_warnings
+    for s in corrections:
+        rejected.append(_rows(s, clean[s], "clock_offset_corrected", "repaired"))
+    # t_s from t_raw, exactly: minus the stream's correction, from the earliest validated
+    # sample of the streams on the log's clock (foreign-base streams: from their first sample)
+    offset_raw = {s: corrections.get(s, 0.0) / unit for s in STREAMS}
+    starts = [
+        float(clean[s]["t_raw"].min()) - offset_raw[s]
+        for s in STREAMS
+        if clean[s].height and s not in foreign
+    ]
+    t0_raw = min(starts) if starts else float(info["t0_raw"])
+    for s in STREAMS:
+        if not clean[s].height:
+            continue
+        if s in foreign and limits["foreign_time_base"] == "align_start":
+            first = float(clean[s]["t_raw"].min())
+            clean[s] = clean[s].with_columns(((pl.col("t_raw") - first) * unit).alias("t_s"))
+            rejected.append(_rows(s, clean[s], "foreign_time_base_aligned", "repaired"))
+        elif s not in foreign:
+            clean[s] = clean[s].with_columns(
+                ((pl.col("t_raw") - offset_raw[s] - t0_raw) * unit).alias("t_s")
+            )
+    shift = (t0_raw - float(info["t0_raw"])) * unit
+    clock["t_shift_s"] = shift
+    # final pandera validation of every validated frame
+    for s in STREAMS:
+        clean[s] = clean[s].sort("t_s", "line")
+        validated_schema(s, limits).validate(clean[s])
+    rej = pl.concat([r.cast(REJECTED_SCHEMA) for r in rejected]).sort("line", "stream", "reason")
+    # per-stream report
+    span_all = [(_span(clean[s])) for s in STREAMS if clean[s].height]
+    log_span = (
+        (min(a for a, _ in span_all), max(b for _, b in span_all)) if span_all else (0.0, 0.0)
+    )
+    win = list(window_s) if window_s is not None else None
+    stream_report: dict[str, Any] = {}
+    for s in STREAMS:
+        df = clean[s]
+        mine = rej.filter(pl.col("stream") == s)
+        entry = {
+            **stats[s],
+            "present": df.height > 0,
+            "source": info.get("sources", {}).get(s),
+            "rows_validated": df.height,
+            "start_s": _span(df)[0] if df.height else None,
+            "end_s": _span(df)[1] if df.height else None,
+            "span_s": (_span(df)[1] - _span(df)[0]) if df.height else 0.0,
+            "dropped_by_reason": _reason_counts(mine, "dropped"),
+            "repaired_by_reason": _reason_counts(mine, "repaired"),
+            **_nan_stats(s, df),
+            **_rate_and_gaps(s, df, limits),
+        }
+        in_win = df if win is None else df.filter(pl.col("t_s").is_between(win[0], win[1]))
+        entry["samples_in_window"] = int(in_win.select(_finite_rows(s)).to_series().sum())
+        entry["required"] = s in required
+        entry["min_samples"] = int(limits["min_samples"].get(s, 1))
+        stream_report[s] = entry
+    # usability
+    for s in required:
+        e = stream_report[s]
+        if e["rows_read"] == 0:
+            problems.append(
+                f"no {STREAM_NAMES[s]} stream: the log has no {s} rows, and a {kind} needs "
+                f"{', '.join(required)}"
+            )
+        elif e["rows_validated"] == 0:
+            problems.append(
+                f"all {e['rows_read']} {STREAM_NAMES[s]} rows were rejected "
+                f"({e['dropped_by_reason']})"
+            )
+        else:
+            if e["nan_row_fraction"] > limits["max_nan_fraction"]:
+                problems.append(
+                    f"{STREAM_NAMES[s]}: {100 * e['nan_row_fraction']:.1f} % of rows hold NaN "
+                    f"(at most {100 * limits['max_nan_fraction']:.0f} % allowed)"
+                )
+            if e["samples_in_window"] < e["min_samples"]:
+                where = f"window_s {win}" if win is not None else "the log"
+                problems.append(
+                    f"only {e['samples_in_window']} finite {STREAM_NAMES[s]} samples in {where} "
+                    f"(log spans {log_span[0]:.3f}..{log_span[1]:.3f} s); at least "
+                    f"{e['min_samples']} needed"
+                )
+    if win is not None and span_all and (win[0] > log_span[1] or win[1] < log_span[0]):
+        problems.append(
+            f"window_s {win} lies outside the log ({log_span[0]:.3f}..{log_span[1]:.3f} s)"
+        )
+    gyro = stream_report["gyr"]["present"]
+    if not gyro and kind == "field_test" and "gyr" not in required:
+        warnings.append(
+            "no gyroscope: the log has no usable GYR rows; later stages run without it "
+            "(accelerometer + magnetometer only)"
+        )
+    gps = clean["gps"]
+    gps_in = gps if win is None else gps.filter(pl.col("t_s").is_between(win[0], win[1]))
+    acc_med = gps["accuracy_m"].drop_nulls().drop_nans()
+    by_provider = {
+        (r["provider"] if r["provider"] is not None else "unspecified"): int(r["len"])
+        for r in gps.group_by("provider")
+        .len()
+        .sort("provider", nulls_last=True)
+        .iter_rows(named=True)
+    }
+    order_all = _out_of_order_across(streams)
+    report = {
+        "source": source,
+        "kind": kind,
+        "t0_s": t0_raw * unit,
+        "format": info.get("format"),
+        "usable": not problems,
+        "problems": [f"{source}: {p}" for p in problems],
+        "warnings": warnings,
+        "required_streams": required,
+        "gyroscope_present": gyro,
+        "lines": {
+            k: info.get(k)
+            for k in ("lines", "blank_lines", "comment_lines", "tag_counts", "unknown_tags")
+        },
+        "time": {
+            "unit_s": unit,
+            "base": log_base,
+            "t0_raw": t0_raw,
+            "t0_s": t0_raw * unit,
+            "t_shift_s": shift,
+            "window_s": win,
+            "log_span_s": list(log_span),
+        },
+        "out_of_order_across_streams": order_all,
+        "streams": stream_report,
+        "clock": clock,
+        "gps": {
+            "fixes": gps.height,
+            "fixes_in_window": gps_in.height,
+            "by_provider": by_provider,
+            "median_accuracy_m": float(acc_med.median()) if acc_med.len() else None,
+        },
+        "rejected_by_reason": {
+            f"{r['action']}:{r['reason']}": int(r["len"])
+            for r in rej.group_by("action", "reason")
+            .len()
+            .sort("action", "reason")
+            .iter_rows(named=True)
+        },
+        "nan_policy": (
+            "NaN rows are kept in validated/ and counted here; the calibrate stage replaces "
+            "each NaN with the last valid value (report Section 4.1)"
+        ),
+    }
+    return ValidationResult(clean, rej, report, [f"{source}: {p}" for p in problems])
+
+
+def _out_of_order_across(streams: Mapping[str, pl.DataFrame]) -> int:
+    """Lines whose stamp is earlier than a previous line of any canonical stream (file order).
+
+    Streams from different files (per-stream CSV) are not comparable; the count is then 0.
+    """
+    frames = [df.select("line", "t_raw") for df in streams.values() if df.height]
+    if not frames:
+        return 0
+    allrows = pl.concat(frames).sort("line")
+    if allrows["line"].is_duplicated().any():
+        return 0
+    prev = allrows["t_raw"].cum_max().shift(1)
+    return int((allrows["t_raw"] < prev).fill_null(False).sum())
+
+
+def merge_rejected(reader: pl.DataFrame, validation: pl.DataFrame) -> pl.DataFrame:
+    """Reader rejects + validation rejects, one frame sorted by line (``REJECTED_SCHEMA``)."""
+    return pl.concat([reader.cast(REJECTED_SCHEMA), validation.cast(REJECTED_SCHEMA)]).sort(
+        "line", "stream", "reason"
+    )
+
+
+def merge_params(params: Mapping[str, Any] | None) -> dict[str, Any]:
+    """``DEFAULTS`` updated with ``params`` (one level deep for the mapping keys)."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in DEFAULTS.items()}
+    for k, v in (params or {}).items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), dict):
+            out[k] = {**out[k], **v}
+        else:
+            out[k] = v
+    return out
+
+
+def summary_tables(report: Mapping[str, Any]) -> dict[str, pl.DataFrame]:
+    """Tables of a validation report: ``streams``, ``rejections``, ``clock``.
+
+    ``streams`` has one row per canonical stream: rows read / validated, median rate (Hz),
+    span (s), NaN rows (%), gaps, samples in the window, dropped and repaired counts.
+    """
+    rows = []
+    for s in STREAMS:
+        e = report["streams"][s]
+        rows.append(
+            {
+                "stream": s,
+                "source": e.get("source") or "",
+                "required": bool(e["required"]),
+                "rows_read": int(e["rows_read"]),
+                "rows_validated": int(e["rows_validated"]),
+                "rate_hz": e["rate_hz"],
+                "span_s": float(e["span_s"]),
+                "nan_rows_pct": 100.0 * float(e["nan_row_fraction"]),
+                "gaps": int(e["gaps"]),
+                "max_gap_s": e["max_gap_s"],
+                "samples_in_window": int(e["samples_in_window"]),
+                "dropped": int(sum(e["dropped_by_reason"].values())),
+                "repaired": int(sum(e["repaired_by_reason"].values())),
+            }
+        )
+    streams = pl.DataFrame(
+        rows,
+        schema={
+            "stream": pl.String,
+            "source": pl.String,
+            "required": pl.Boolean,
+            "rows_read": pl.Int64,
+            "rows_validated": pl.Int64,
+            "rate_hz": pl.Float64,
+            "span_s": pl.Float64,
+            "nan_rows_pct": pl.Float64,
+            "gaps": pl.Int64,
+            "max_gap_s": pl.Float64,
+            "samples_in_window": pl.Int64,
+            "dropped": pl.Int64,
+            "repaired": pl.Int64,
+        },
+    )
+    rej = []
+    for key, n in sorted(report["rejected_by_reason"].items()):
+        action, _, reason = key.partition(":")
+        rej.append({"action": action, "reason": reason, "rows": int(n)})
+    rejections = pl.DataFrame(
+        rej, schema={"action": pl.String, "reason": pl.String, "rows": pl.Int64}
+    )
+    clock_rows = []
+    for s, e in report["clock"]["streams"].items():
+        clock_rows.append(
+            {
+                "stream": s,
+                "start_s": e["start_s"],
+                "end_s": e["end_s"],
+                "status": e["status"],
+                "offset_s": e.get("offset_s"),
+                "correction_s": e.get("correction_s"),
+            }
+        )
+    clock = pl.DataFrame(
+        clock_rows,
+        schema={
+            "stream": pl.String,
+            "start_s": pl.Float64,
+            "end_s": pl.Float64,
+            "status": pl.String,
+            "offset_s": pl.Float64,
+            "correction_s": pl.Float64,
+        },
+    )
+    return {"streams": streams, "rejections": rejections, "clock": clock}
