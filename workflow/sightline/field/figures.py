@@ -52,6 +52,88 @@ def _marker_truth(ax, xy: Sequence[float] | None) -> None:
         )
 
 
+def _scene_panel(
+    ax,
+    observers: Mapping[str, NDArray[np.float64]],
+    clouds: Mapping[str, NDArray[np.float64]],
+    stats: Mapping[str, Mapping[str, float]],
+    main: str | None,
+    truth_en: Sequence[float] | None,
+) -> None:
+    """The scene: observer GPS clouds, lines to the mean, the main method's intersections."""
+    for i, (o, xy) in enumerate(sorted(observers.items())):
+        c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
+        if len(xy):
+            ax.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=4, label=f"observer {o} GPS")
+            if main is not None and main in stats:
+                m = stats[main]
+                mx, my = xy[:, 0].mean(), xy[:, 1].mean()
+                ax.plot([mx, m["mean_e_m"]], [my, m["mean_n_m"]], "-", color=c, lw=0.8, alpha=0.6)
+    if main is not None:
+        xy = clouds[main]
+        ax.plot(
+            xy[:, 0],
+            xy[:, 1],
+            ".",
+            color="tab:blue",
+            ms=2,
+            alpha=0.5,
+            label=f"{main} intersections",
+        )
+        m = stats[main]
+        ax.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec="black", ms=8, label="mean")
+    _marker_truth(ax, truth_en)
+    ax.set_title("scene")
+
+
+def _predicted_patch(
+    centre: Sequence[float], pred_cov_en: Any, k: float, colour: str
+) -> Ellipse | None:
+    """The predicted (covariance, 2x2 m^2) ellipse, dashed; None when it is not finite."""
+    if pred_cov_en is None or not np.all(np.isfinite(pred_cov_en)):
+        return None
+    w, v = np.linalg.eigh(np.asarray(pred_cov_en, float))
+    a_p, b_p = np.sqrt(np.clip(w[::-1], 0.0, None))
+    az_p = float(np.degrees(np.arctan2(v[0, 1], v[1, 1])) % 180.0)
+    patch = _ellipse_patch(centre, a_p, b_p, az_p, k, colour)
+    if patch is not None:
+        patch.set_linestyle("--")
+    return patch
+
+
+def _zoom_panel(
+    ax,
+    clouds: Mapping[str, NDArray[np.float64]],
+    stats: Mapping[str, Mapping[str, float]],
+    main: str | None,
+    truth_en: Sequence[float] | None,
+    confidence: float,
+) -> None:
+    """The zoom: every method's intersections with observed (and, for the main, predicted)
+    ``confidence`` ellipses."""
+    k = ellipse_scale(confidence)
+    for method, xy in clouds.items():
+        c = METHOD_COLOURS.get(method, "tab:gray")
+        ax.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=2, alpha=0.4, label=method)
+        m = stats[method]
+        centre = (m["mean_e_m"], m["mean_n_m"])
+        ax.plot(*centre, "o", color="white", mec=c, ms=8, mew=2)
+        patch = _ellipse_patch(
+            centre, m["ellipse_a_m"], m["ellipse_b_m"], m["ellipse_azimuth_deg"], k, c
+        )
+        if patch is not None:
+            ax.add_patch(patch)
+        pp = _predicted_patch(centre, m.get("pred_cov_en_m2"), k, c) if method == main else None
+        if pp is not None:
+            pp.set_label(f"{method} predicted (covariance)")
+            ax.add_patch(pp)
+    _marker_truth(ax, truth_en)
+    ax.set_title(
+        f"intersections: {confidence:.0%} ellipses, observed (solid), predicted (dashed)",
+        fontsize=10,
+    )
+
+
 def session_figure(
     path: str | Path,
     title: str,
@@ -85,61 +167,9 @@ def session_figure(
         Method shown in the scene panel (the report's field method by default).
     """
     fig, (ax0, ax1) = new_figure(12.0, 5.6, ncols=2, layout="constrained")
-    k = ellipse_scale(confidence)
     main = primary if primary in clouds else next(iter(clouds), None)
-    for i, (o, xy) in enumerate(sorted(observers.items())):
-        c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
-        if len(xy):
-            ax0.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=4, label=f"observer {o} GPS")
-            if main is not None and main in stats:
-                m = stats[main]
-                mx, my = xy[:, 0].mean(), xy[:, 1].mean()
-                ax0.plot([mx, m["mean_e_m"]], [my, m["mean_n_m"]], "-", color=c, lw=0.8, alpha=0.6)
-    if main is not None:
-        xy = clouds[main]
-        ax0.plot(
-            xy[:, 0],
-            xy[:, 1],
-            ".",
-            color="tab:blue",
-            ms=2,
-            alpha=0.5,
-            label=f"{main} intersections",
-        )
-        m = stats[main]
-        ax0.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec="black", ms=8, label="mean")
-    _marker_truth(ax0, truth_en)
-    ax0.set_title("scene")
-    for method, xy in clouds.items():
-        c = METHOD_COLOURS.get(method, "tab:gray")
-        ax1.plot(xy[:, 0], xy[:, 1], ".", color=c, ms=2, alpha=0.4, label=method)
-        m = stats[method]
-        ax1.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec=c, ms=8, mew=2)
-        patch = _ellipse_patch(
-            (m["mean_e_m"], m["mean_n_m"]),
-            m["ellipse_a_m"],
-            m["ellipse_b_m"],
-            m["ellipse_azimuth_deg"],
-            k,
-            c,
-        )
-        if patch is not None:
-            ax1.add_patch(patch)
-        pred = m.get("pred_cov_en_m2")
-        if method == main and pred is not None and np.all(np.isfinite(pred)):
-            w, v = np.linalg.eigh(np.asarray(pred, float))
-            a_p, b_p = np.sqrt(np.clip(w[::-1], 0.0, None))
-            az_p = float(np.degrees(np.arctan2(v[0, 1], v[1, 1])) % 180.0)
-            pp = _ellipse_patch((m["mean_e_m"], m["mean_n_m"]), a_p, b_p, az_p, k, c)
-            if pp is not None:
-                pp.set_linestyle("--")
-                pp.set_label(f"{method} predicted (covariance)")
-                ax1.add_patch(pp)
-    _marker_truth(ax1, truth_en)
-    ax1.set_title(
-        f"intersections: {confidence:.0%} ellipses, observed (solid), predicted (dashed)",
-        fontsize=10,
-    )
+    _scene_panel(ax0, observers, clouds, stats, main, truth_en)
+    _zoom_panel(ax1, clouds, stats, main, truth_en, confidence)
     for ax in (ax0, ax1):
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("east (m)")

@@ -33,6 +33,14 @@ from numpy.typing import NDArray
 from sightline import intersect as isect
 from sightline import uncertainty as unc
 from sightline.field.metrics import ONE_SIGMA_2D
+from sightline.field.pairing import PAIRS_SCHEMA
+from sightline.field.pose import (
+    ENU_COLUMNS,
+    ENU_SIGMA_COLUMNS,
+    GEODETIC_COLUMNS,
+    POINTING_COLUMNS,
+    POINTING_SIGMA_COLUMNS,
+)
 from sightline.geodesy import (
     azel_to_enu,
     azimuth_to_theta_deg,
@@ -44,38 +52,40 @@ from sightline.geodesy import (
 METHODS = ("2d", "ls3d", "ls3d_weighted")
 POSITIONS = ("gps", "surveyed")
 
+#: Columns of ``intersections.parquet`` carried over from ``pairs.parquet``.
+KEY_FROM_PAIRS = ("set_id", "epoch")
+TIMING_FROM_PAIRS = ("n_obs", "t_pair_s", "dt_max_s")
+#: The solution's columns: position (ENU and WGS-84), covariance, ellipse, geometry.
+SOLUTION_FLOAT_COLUMNS = (
+    *ENU_COLUMNS,
+    *GEODETIC_COLUMNS,
+    "cov_ee_m2",
+    "cov_en_m2",
+    "cov_nn_m2",
+    "cov_eu_m2",
+    "cov_nu_m2",
+    "cov_uu_m2",
+    "ellipse_a_m",
+    "ellipse_b_m",
+    "ellipse_azimuth_deg",
+    "angle_deg",
+    "min_range_m",
+    "max_miss_m",
+)
+FLAG_COLUMNS = ("finite", "behind_observer", "near_parallel", "included")
+
 INTERSECTIONS_SCHEMA = {
-    "set_id": pl.String,
-    "epoch": pl.Int64,
+    **{c: PAIRS_SCHEMA[c] for c in KEY_FROM_PAIRS},
     "method": pl.String,
     "positions": pl.String,
-    "n_obs": pl.Int64,
-    "t_pair_s": pl.Float64,
-    "dt_max_s": pl.Float64,
-    "e_m": pl.Float64,
-    "n_m": pl.Float64,
-    "u_m": pl.Float64,
-    "lat_deg": pl.Float64,
-    "lon_deg": pl.Float64,
-    "alt_m": pl.Float64,
-    "cov_ee_m2": pl.Float64,
-    "cov_en_m2": pl.Float64,
-    "cov_nn_m2": pl.Float64,
-    "cov_eu_m2": pl.Float64,
-    "cov_nu_m2": pl.Float64,
-    "cov_uu_m2": pl.Float64,
-    "ellipse_a_m": pl.Float64,
-    "ellipse_b_m": pl.Float64,
-    "ellipse_azimuth_deg": pl.Float64,
-    "angle_deg": pl.Float64,
-    "min_range_m": pl.Float64,
-    "max_miss_m": pl.Float64,
-    "finite": pl.Boolean,
-    "behind_observer": pl.Boolean,
-    "near_parallel": pl.Boolean,
-    "included": pl.Boolean,
+    **{c: PAIRS_SCHEMA[c] for c in TIMING_FROM_PAIRS},
+    **dict.fromkeys(SOLUTION_FLOAT_COLUMNS, pl.Float64),
+    **dict.fromkeys(FLAG_COLUMNS, pl.Boolean),
     "flag": pl.String,
 }
+
+#: Pose columns that make an observer's line of sight.
+LINE_COLUMNS = (*ENU_COLUMNS, *ENU_SIGMA_COLUMNS, *POINTING_COLUMNS, *POINTING_SIGMA_COLUMNS)
 
 
 class LineSet:
@@ -283,6 +293,92 @@ def surveyed_positions(
     return np.asarray(out, float)
 
 
+def _set_lines(
+    grp: pl.DataFrame, poses: Mapping[str, pl.DataFrame]
+) -> tuple[list[str], dict[str, NDArray[np.float64]]]:
+    """The observers of one set's paired epochs and their ``LINE_COLUMNS``, each (E, K)."""
+    observers = grp["observers"][0].to_list()
+    rows = np.asarray(grp["pose_row"].to_list(), dtype=np.int64)
+    cols = {
+        c: np.column_stack([poses[o][c].to_numpy()[rows[:, k]] for k, o in enumerate(observers)])
+        for c in LINE_COLUMNS
+    }
+    return observers, cols
+
+
+def _observer_positions(
+    positions: str,
+    cols: Mapping[str, NDArray[np.float64]],
+    observers: Sequence[str],
+    poses: Mapping[str, pl.DataFrame],
+    params: Mapping[str, Any],
+    target_enu: NDArray[np.float64] | None,
+    surveyed: Mapping[str, Mapping[str, float]],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """Observer positions (E, K, 3) and their sigmas (E, K, 3), m, from one position source.
+
+    ``gps``: the poses'; ``surveyed``: the tape-measure positions with ``surveyed_sigma_m``, or
+    None without a target or a surveyed position for every observer.
+    """
+    p_gps = np.stack([cols[c] for c in ENU_COLUMNS], axis=-1)
+    if positions == "gps":
+        return p_gps, np.stack([cols[c] for c in ENU_SIGMA_COLUMNS], axis=-1)
+    if target_enu is None:
+        return None
+    mean_u = {o: float(poses[o]["u_m"].mean()) for o in observers}
+    sp = surveyed_positions(target_enu, surveyed, observers, mean_u)
+    if sp is None:
+        return None
+    p = np.broadcast_to(sp, p_gps.shape).copy()
+    return p, np.full(p.shape, float(params["surveyed_sigma_m"]))
+
+
+def _solution_frame(
+    grp: pl.DataFrame,
+    method: str,
+    positions: str,
+    sol: Mapping[str, NDArray[Any]],
+    p: NDArray[np.float64],
+    origin: tuple[float, float, float],
+) -> pl.DataFrame:
+    """Rows of ``intersections.parquet`` for one set, method and position source.
+
+    The 2-D method's horizontal solutions are converted to WGS-84 at the observers' mean up
+    (``p`` (E, K, 3) m); their altitude stays NaN.
+    """
+    enu = np.column_stack([sol["e_m"], sol["n_m"], np.nan_to_num(sol["u_m"])])
+    if method == "2d":  # horizontal solution: convert at the observers' mean up
+        enu[:, 2] = p[:, :, 2].mean(axis=1)
+    geo = enu_to_geodetic(np.nan_to_num(enu), *origin).reshape(-1, 3)
+    bad = ~np.all(np.isfinite(enu[:, :2]), axis=1)
+    geo[bad] = np.nan
+    n = grp.height
+    frame = {
+        "set_id": grp["set_id"].to_list(),
+        "epoch": grp["epoch"].to_numpy(),
+        "method": [method] * n,
+        "positions": [positions] * n,
+        **{c: grp[c].to_numpy() for c in TIMING_FROM_PAIRS},
+        **{k: sol[k] for k in ENU_COLUMNS},
+        "lat_deg": geo[:, 0],
+        "lon_deg": geo[:, 1],
+        "alt_m": np.where(np.isfinite(sol["u_m"]), geo[:, 2], np.nan),
+        **{k: v for k, v in sol.items() if k not in ENU_COLUMNS},
+    }
+    return pl.DataFrame(frame, schema=INTERSECTIONS_SCHEMA, strict=False)
+
+
+def _group_counts(sol: Mapping[str, NDArray[Any]]) -> dict[str, int]:
+    """Solutions of one group and how many are included, behind, near parallel, degenerate."""
+    return {
+        "solutions": len(sol["included"]),
+        "included": int(sol["included"].sum()),
+        "behind_observer": int(sol["behind_observer"].sum()),
+        "near_parallel": int(sol["near_parallel"].sum()),
+        "degenerate": int((~sol["finite"]).sum()),
+    }
+
+
 def intersect_session(
     pairs: pl.DataFrame,
     poses: Mapping[str, pl.DataFrame],
@@ -321,44 +417,17 @@ def intersect_session(
     surveyed = surveyed or {}
     for sid in sorted(pairs["set_id"].unique().to_list()) if pairs.height else []:
         grp = pairs.filter(pl.col("set_id") == sid).sort("epoch")
-        observers = grp["observers"][0].to_list()
-        rows = np.asarray(grp["pose_row"].to_list(), dtype=np.int64)
-        cols = {
-            c: np.column_stack(
-                [poses[o][c].to_numpy()[rows[:, k]] for k, o in enumerate(observers)]
-            )
-            for c in (
-                "e_m",
-                "n_m",
-                "u_m",
-                "sigma_e_m",
-                "sigma_n_m",
-                "sigma_u_m",
-                "azimuth_deg",
-                "elevation_deg",
-                "sigma_azimuth_deg",
-                "sigma_elevation_deg",
-            )
-        }
-        p_gps = np.stack([cols["e_m"], cols["n_m"], cols["u_m"]], axis=-1)
-        sig_gps = np.stack([cols["sigma_e_m"], cols["sigma_n_m"], cols["sigma_u_m"]], axis=-1)
-        mean_u = {o: float(poses[o]["u_m"].mean()) for o in observers}
+        observers, cols = _set_lines(grp, poses)
         for positions in params["positions"]:
-            if positions == "gps":
-                p, sig_p = p_gps, sig_gps
-            else:
-                sp = (
-                    surveyed_positions(target_enu, surveyed, observers, mean_u)
-                    if target_enu is not None
-                    else None
+            where = _observer_positions(
+                positions, cols, observers, poses, params, target_enu, surveyed
+            )
+            if where is None:
+                counts["skipped"][f"{sid}/*/surveyed"] = (
+                    "no target or no surveyed position for every observer of the set"
                 )
-                if sp is None:
-                    counts["skipped"][f"{sid}/*/surveyed"] = (
-                        "no target or no surveyed position for every observer of the set"
-                    )
-                    continue
-                p = np.broadcast_to(sp, p_gps.shape).copy()
-                sig_p = np.full(p.shape, float(params["surveyed_sigma_m"]))
+                continue
+            p, sig_p = where
             lines = LineSet(
                 p,
                 cols["azimuth_deg"],
@@ -369,35 +438,7 @@ def intersect_session(
             )
             for method in params["methods"]:
                 sol = solve_lines(lines, method, params["min_angle_deg"])
-                enu = np.column_stack([sol["e_m"], sol["n_m"], np.nan_to_num(sol["u_m"])])
-                if method == "2d":  # horizontal solution: convert at the observers' mean up
-                    enu[:, 2] = p[:, :, 2].mean(axis=1)
-                geo = enu_to_geodetic(np.nan_to_num(enu), *origin).reshape(-1, 3)
-                bad = ~np.all(np.isfinite(enu[:, :2]), axis=1)
-                geo[bad] = np.nan
-                n = grp.height
-                frame = {
-                    "set_id": [sid] * n,
-                    "epoch": grp["epoch"].to_numpy(),
-                    "method": [method] * n,
-                    "positions": [positions] * n,
-                    "n_obs": grp["n_obs"].to_numpy(),
-                    "t_pair_s": grp["t_pair_s"].to_numpy(),
-                    "dt_max_s": grp["dt_max_s"].to_numpy(),
-                    **{k: sol[k] for k in ("e_m", "n_m", "u_m")},
-                    "lat_deg": geo[:, 0],
-                    "lon_deg": geo[:, 1],
-                    "alt_m": np.where(np.isfinite(sol["u_m"]), geo[:, 2], np.nan),
-                    **{k: v for k, v in sol.items() if k not in ("e_m", "n_m", "u_m")},
-                }
-                df = pl.DataFrame(frame, schema=INTERSECTIONS_SCHEMA, strict=False)
-                frames.append(df)
-                counts["groups"][f"{sid}/{method}/{positions}"] = {
-                    "solutions": n,
-                    "included": int(sol["included"].sum()),
-                    "behind_observer": int(sol["behind_observer"].sum()),
-                    "near_parallel": int(sol["near_parallel"].sum()),
-                    "degenerate": int((~sol["finite"]).sum()),
-                }
+                frames.append(_solution_frame(grp, method, positions, sol, p, origin))
+                counts["groups"][f"{sid}/{method}/{positions}"] = _group_counts(sol)
     out = pl.concat(frames) if frames else pl.DataFrame(schema=INTERSECTIONS_SCHEMA)
     return out.sort(["set_id", "method", "positions", "epoch"]), counts

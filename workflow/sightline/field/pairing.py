@@ -65,6 +65,82 @@ def _nearest(sorted_t: NDArray, t: NDArray) -> tuple[NDArray, NDArray]:
     return idx.astype(np.int64), np.abs(sorted_t[idx] - t)
 
 
+def _time_lines(
+    t_s: Mapping[str, NDArray[np.float64]],
+    shift_s: Mapping[str, float],
+    window_s: Sequence[float] | None,
+) -> tuple[dict[str, NDArray[np.bool_]], dict[str, NDArray[np.float64]], dict[str, Any]]:
+    """Each observer's epochs in the window, its times on the pairing line, and their counts.
+
+    Returns
+    -------
+    in_window : mapping observer -> ndarray of bool, shape (M_o,)
+        Finite epochs inside ``window_s`` (every finite epoch without a window).
+    line : mapping observer -> ndarray, shape (M_o,)
+        Pose times plus the observer's shift, s.
+    counts : mapping observer -> dict
+        ``epochs``, ``in_window``, ``outside_window`` and ``shift_s`` (the pairing report).
+    """
+    in_win: dict[str, NDArray[np.bool_]] = {}
+    line: dict[str, NDArray[np.float64]] = {}
+    counts: dict[str, Any] = {}
+    for o in t_s:
+        t = np.asarray(t_s[o], dtype=float)
+        mask = np.isfinite(t)
+        if window_s is not None:
+            mask &= (t >= window_s[0]) & (t <= window_s[1])
+        in_win[o] = mask
+        line[o] = t + float(shift_s.get(o, 0.0))
+        counts[o] = {
+            "epochs": int(len(t)),
+            "in_window": int(mask.sum()),
+            "outside_window": int(len(t) - mask.sum()),
+            "shift_s": float(shift_s.get(o, 0.0)),
+        }
+    return in_win, line, counts
+
+
+def _match_set(
+    obs_set: Sequence[str],
+    in_win: Mapping[str, NDArray[np.bool_]],
+    line: Mapping[str, NDArray[np.float64]],
+    tolerance_s: float,
+) -> tuple[NDArray[np.float64], NDArray[np.bool_], dict[str, NDArray], NDArray, dict[str, int]]:
+    """Match the reference's epochs (the set's first observer) to every other observer's.
+
+    Returns
+    -------
+    t_ref : ndarray (R,)
+        The reference's epochs in the window, on the pairing line, s.
+    ok : ndarray of bool (R,)
+        Epochs with a match within ``tolerance_s`` for every other observer.
+    matched : mapping observer -> ndarray of int (R,)
+        Pose row of each observer's match (the reference's own rows for the reference).
+    dt_max : ndarray (R,)
+        Largest gap of the accepted matches, s.
+    reasons : mapping str -> int
+        Epochs not paired, by the first observer without a match.
+    """
+    ref, others = obs_set[0], obs_set[1:]
+    ref_rows = np.flatnonzero(in_win[ref])
+    t_ref = line[ref][ref_rows]
+    ok = np.ones(len(ref_rows), dtype=bool)
+    matched = {ref: ref_rows}
+    dt_max = np.zeros(len(ref_rows))
+    reasons: dict[str, int] = {}
+    for o in others:
+        cand = np.flatnonzero(in_win[o])
+        order = np.argsort(line[o][cand], kind="stable")
+        cand = cand[order]
+        idx, gap = _nearest(line[o][cand], t_ref)
+        hit = gap <= tolerance_s
+        reasons[f"no epoch of {o} within {tolerance_s:g} s"] = int((ok & ~hit).sum())
+        ok &= hit
+        matched[o] = cand[idx] if len(cand) else np.zeros(len(ref_rows), dtype=np.int64)
+        dt_max = np.maximum(dt_max, np.where(hit, gap, 0.0))
+    return t_ref, ok, matched, dt_max, reasons
+
+
 def pair_epochs(
     t_s: Mapping[str, NDArray[np.float64]],
     shift_s: Mapping[str, float],
@@ -93,49 +169,18 @@ def pair_epochs(
         Per observer: epochs, epochs in the window; per set: reference epochs, paired, and the
         reasons the others were not paired.
     """
-    observers = list(t_s)
-    report: dict[str, Any] = {"tolerance_s": tolerance_s, "window_s": window_s, "observers": {}}
-    in_win: dict[str, NDArray[np.bool_]] = {}
-    line: dict[str, NDArray[np.float64]] = {}
-    for o in observers:
-        t = np.asarray(t_s[o], dtype=float)
-        mask = np.isfinite(t)
-        if window_s is not None:
-            mask &= (t >= window_s[0]) & (t <= window_s[1])
-        in_win[o] = mask
-        line[o] = t + float(shift_s.get(o, 0.0))
-        report["observers"][o] = {
-            "epochs": int(len(t)),
-            "in_window": int(mask.sum()),
-            "outside_window": int(len(t) - mask.sum()),
-            "shift_s": float(shift_s.get(o, 0.0)),
-        }
+    in_win, line, counts = _time_lines(t_s, shift_s, window_s)
+    report: dict[str, Any] = {"tolerance_s": tolerance_s, "window_s": window_s}
+    report |= {"observers": counts, "sets": {}}
     rows: list[pl.DataFrame] = []
-    report["sets"] = {}
-    for obs_set in observer_sets(observers):
-        ref, others = obs_set[0], obs_set[1:]
-        ref_rows = np.flatnonzero(in_win[ref])
-        t_ref = line[ref][ref_rows]
-        ok = np.ones(len(ref_rows), dtype=bool)
-        matched = {ref: ref_rows}
-        dt_max = np.zeros(len(ref_rows))
-        reasons: dict[str, int] = {}
-        for o in others:
-            cand = np.flatnonzero(in_win[o])
-            order = np.argsort(line[o][cand], kind="stable")
-            cand = cand[order]
-            idx, gap = _nearest(line[o][cand], t_ref)
-            hit = gap <= tolerance_s
-            reasons[f"no epoch of {o} within {tolerance_s:g} s"] = int((ok & ~hit).sum())
-            ok &= hit
-            matched[o] = cand[idx] if len(cand) else np.zeros(len(ref_rows), dtype=np.int64)
-            dt_max = np.maximum(dt_max, np.where(hit, gap, 0.0))
+    for obs_set in observer_sets(list(t_s)):
+        t_ref, ok, matched, dt_max, reasons = _match_set(obs_set, in_win, line, tolerance_s)
         n_pair = int(ok.sum())
         sid = set_id(obs_set)
         report["sets"][sid] = {
             "observers": list(obs_set),
-            "reference": ref,
-            "reference_epochs_in_window": int(len(ref_rows)),
+            "reference": obs_set[0],
+            "reference_epochs_in_window": int(len(t_ref)),
             "paired": n_pair,
             "not_paired": {k: v for k, v in reasons.items() if v},
         }
@@ -180,3 +225,31 @@ def clock_shift_s(
             "which its validated streams do not give"
         )
     return float(log_start_clock_s) + float(clock_offset_s)
+
+
+def clock_shifts(
+    mode: str,
+    observers: Sequence[str],
+    clock_offset_s: Mapping[str, float | None],
+    log_start_clock_s: Sequence[float | None],
+) -> dict[str, float]:
+    """Every observer's shift onto the pairing time line (``clock_shift_s``), by observer.
+
+    Parameters
+    ----------
+    mode : str
+        ``elapsed`` or ``clock``.
+    observers : sequence of str
+        The session's observers.
+    clock_offset_s : mapping observer -> float or None
+        session.yaml's ``clock_offset_s`` (None or missing counts as 0 s).
+    log_start_clock_s : sequence of float or None
+        Each observer's log start on its clock, s, in the order of ``observers``; empty when
+        the mode does not need them.
+    """
+    shifts = {}
+    for k, o in enumerate(observers):
+        start = log_start_clock_s[k] if log_start_clock_s else None
+        offset = float(clock_offset_s.get(o) or 0.0)
+        shifts[o] = clock_shift_s(mode, offset, start, o)
+    return shifts

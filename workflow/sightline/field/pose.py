@@ -31,30 +31,27 @@ from sightline import quaternion as quat
 from sightline.errors import LogError
 from sightline.geodesy import azel_to_enu, enu_to_azel, enu_to_geodetic, geodetic_to_enu
 
+#: Position of the observer in the session ENU frame, m, and its standard deviations.
+ENU_COLUMNS = ("e_m", "n_m", "u_m")
+ENU_SIGMA_COLUMNS = ("sigma_e_m", "sigma_n_m", "sigma_u_m")
+#: Pointing azimuth / elevation (deg, true north) and their standard deviations (deg).
+POINTING_COLUMNS = ("azimuth_deg", "elevation_deg")
+POINTING_SIGMA_COLUMNS = ("sigma_azimuth_deg", "sigma_elevation_deg")
+QUATERNION_COLUMNS = ("qw", "qx", "qy", "qz")
+GEODETIC_COLUMNS = ("lat_deg", "lon_deg", "alt_m")
+ORIGIN_COLUMNS = ("origin_lat_deg", "origin_lon_deg", "origin_alt_m")
+
 #: Columns of ``pose.parquet`` (docs/artifacts.md).
 POSE_COLUMNS = (
     "t_s",
-    "lat_deg",
-    "lon_deg",
-    "alt_m",
-    "e_m",
-    "n_m",
-    "u_m",
-    "sigma_e_m",
-    "sigma_n_m",
-    "sigma_u_m",
-    "azimuth_deg",
-    "elevation_deg",
-    "sigma_azimuth_deg",
-    "sigma_elevation_deg",
-    "qw",
-    "qx",
-    "qy",
-    "qz",
+    *GEODETIC_COLUMNS,
+    *ENU_COLUMNS,
+    *ENU_SIGMA_COLUMNS,
+    *POINTING_COLUMNS,
+    *POINTING_SIGMA_COLUMNS,
+    *QUATERNION_COLUMNS,
     "gps_age_s",
-    "origin_lat_deg",
-    "origin_lon_deg",
-    "origin_alt_m",
+    *ORIGIN_COLUMNS,
 )
 
 INTERPOLATION_MODES = ("orientation_at_gps", "gps_at_orientation")
@@ -147,6 +144,116 @@ def _interp_gps(
     return out, s, age
 
 
+def _usable_orientation(
+    orientation: pl.DataFrame, params: Mapping[str, Any]
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """The orientation samples a pose can use, as arrays.
+
+    Samples are sorted by time, one per time, without NaN quaternion or pointing angles.
+
+    Returns
+    -------
+    t_ori : ndarray (M,)
+        Sample times, s.
+    q : ndarray (M, 4)
+        Unit quaternions (w, x, y, z).
+    d : ndarray (M, 3)
+        Pointing unit vectors, ENU.
+    sig : ndarray (M, 2)
+        Azimuth and elevation standard deviations, deg (the configured defaults where missing).
+
+    Raises
+    ------
+    LogError
+        When fewer than two samples are usable.
+    """
+    ori = orientation.sort("t_s").unique("t_s", keep="first", maintain_order=True)
+    ori = ori.filter(
+        pl.all_horizontal(pl.col(c).is_not_nan() for c in ("qw", "azimuth_deg", "elevation_deg"))
+    )
+    if ori.height < 2:
+        raise LogError(f"orientation stream has {ori.height} usable samples; need at least 2")
+    t_ori = ori["t_s"].to_numpy().astype(float)
+    q = quat.normalize(ori.select(*QUATERNION_COLUMNS).to_numpy().astype(float))
+    d = azel_to_enu(ori["azimuth_deg"].to_numpy(), ori["elevation_deg"].to_numpy())
+    sig = np.column_stack(
+        [ori[c].fill_null(np.nan).to_numpy().astype(float) for c in POINTING_SIGMA_COLUMNS]
+    )
+    sig[:, 0] = np.where(np.isfinite(sig[:, 0]), sig[:, 0], params["default_sigma_azimuth_deg"])
+    sig[:, 1] = np.where(np.isfinite(sig[:, 1]), sig[:, 1], params["default_sigma_elevation_deg"])
+    return t_ori, q, d, sig
+
+
+def _usable_fixes(
+    gps: pl.DataFrame, origin: tuple[float, float, float], params: Mapping[str, Any]
+) -> tuple[NDArray, NDArray, NDArray]:
+    """The GPS fixes a pose can use: times (N,) s, ENU (N, 3) m, horizontal sigma (N,) m.
+
+    Fixes are sorted by time, one per time, with a latitude and longitude; a missing altitude
+    is the origin's.
+
+    Raises
+    ------
+    LogError
+        When there is no fix.
+    """
+    fixes = gps.filter(pl.col("lat_deg").is_not_null() & pl.col("lon_deg").is_not_null())
+    fixes = fixes.sort("t_s").unique("t_s", keep="first", maintain_order=True)
+    if fixes.height == 0:
+        raise LogError("GPS stream has no fix: the observer has no position")
+    t_fix = fixes["t_s"].to_numpy().astype(float)
+    alt = fixes["alt_m"].fill_null(np.nan).to_numpy().astype(float)
+    alt = np.where(np.isfinite(alt), alt, origin[2])
+    enu_fix = geodetic_to_enu(
+        fixes["lat_deg"].to_numpy(), fixes["lon_deg"].to_numpy(), alt, *origin
+    ).reshape(-1, 3)
+    acc = (
+        fixes["accuracy_m"].cast(pl.Float64).fill_null(np.nan).to_numpy()
+        if "accuracy_m" in fixes.columns
+        else np.full(fixes.height, np.nan)
+    )
+    sig_h_fix = accuracy_to_sigma_m(
+        acc, params["default_gps_sigma_m"], params["accuracy_confidence"]
+    )
+    return t_fix, enu_fix, sig_h_fix
+
+
+def _pose_epochs(
+    mode: str,
+    t_ori: NDArray,
+    t_fix: NDArray,
+    enu_fix: NDArray,
+    sig_h_fix: NDArray,
+    params: Mapping[str, Any],
+) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Epoch times (N,) s and the GPS ENU (N, 3) m, horizontal sigma (N,) m, age (N,) s there.
+
+    ``orientation_at_gps``: the fixes inside the orientation's span (age 0).
+    ``gps_at_orientation``: the orientation time line (resampled at ``output_rate_hz`` when it
+    is > 0) where the GPS covers it, with fixes no older than ``max_gps_age_s``.
+    """
+    if mode == "orientation_at_gps":
+        t = t_fix[(t_fix >= t_ori[0]) & (t_fix <= t_ori[-1])]
+        keep = np.isin(t_fix, t)
+        return t, enu_fix[keep], sig_h_fix[keep], np.zeros(len(t))
+    rate = float(params["output_rate_hz"])
+    hold = params["gps_interpolation"] == "hold" or len(t_fix) == 1
+    lo = max(t_ori[0], t_fix[0])
+    hi = t_ori[-1] if hold else min(t_ori[-1], t_fix[-1])
+    if rate > 0:
+        t = np.arange(math.ceil(lo * rate - 1e-9), math.floor(hi * rate + 1e-9) + 1) / rate
+    else:
+        t = t_ori[(t_ori >= lo) & (t_ori <= hi)]
+    enu, sig_h, age = _interp_gps(t_fix, enu_fix, sig_h_fix, t, "hold" if hold else "linear")
+    fresh = age <= params["max_gps_age_s"]
+    return t[fresh], enu[fresh], sig_h[fresh], age[fresh]
+
+
+def _named(names: Sequence[str], values: NDArray) -> dict[str, NDArray]:
+    """The columns of ``values`` (N, len(names)) by name."""
+    return dict(zip(names, np.asarray(values).T, strict=True))
+
+
 def build_pose(
     orientation: pl.DataFrame,
     gps: pl.DataFrame,
@@ -178,89 +285,24 @@ def build_pose(
     mode = params["interpolation"]
     if mode not in INTERPOLATION_MODES:
         raise ValueError(f"pose.interpolation: expected one of {INTERPOLATION_MODES}, got {mode!r}")
-    ori = orientation.sort("t_s").unique("t_s", keep="first", maintain_order=True)
-    ori = ori.filter(
-        pl.all_horizontal(pl.col(c).is_not_nan() for c in ("qw", "azimuth_deg", "elevation_deg"))
-    )
-    fixes = gps.filter(pl.col("lat_deg").is_not_null() & pl.col("lon_deg").is_not_null())
-    fixes = fixes.sort("t_s").unique("t_s", keep="first", maintain_order=True)
-    if ori.height < 2:
-        raise LogError(f"orientation stream has {ori.height} usable samples; need at least 2")
-    if fixes.height == 0:
-        raise LogError("GPS stream has no fix: the observer has no position")
-
-    t_ori = ori["t_s"].to_numpy().astype(float)
-    q = quat.normalize(ori.select("qw", "qx", "qy", "qz").to_numpy().astype(float))
-    d = azel_to_enu(ori["azimuth_deg"].to_numpy(), ori["elevation_deg"].to_numpy())
-    sig = np.column_stack(
-        [
-            ori["sigma_azimuth_deg"].fill_null(np.nan).to_numpy().astype(float),
-            ori["sigma_elevation_deg"].fill_null(np.nan).to_numpy().astype(float),
-        ]
-    )
-    sig[:, 0] = np.where(np.isfinite(sig[:, 0]), sig[:, 0], params["default_sigma_azimuth_deg"])
-    sig[:, 1] = np.where(np.isfinite(sig[:, 1]), sig[:, 1], params["default_sigma_elevation_deg"])
-
-    t_fix = fixes["t_s"].to_numpy().astype(float)
-    alt = fixes["alt_m"].fill_null(np.nan).to_numpy().astype(float)
-    alt = np.where(np.isfinite(alt), alt, origin[2])
-    enu_fix = geodetic_to_enu(
-        fixes["lat_deg"].to_numpy(), fixes["lon_deg"].to_numpy(), alt, *origin
-    ).reshape(-1, 3)
-    acc = (
-        fixes["accuracy_m"].cast(pl.Float64).fill_null(np.nan).to_numpy()
-        if "accuracy_m" in fixes.columns
-        else np.full(fixes.height, np.nan)
-    )
-    sig_h_fix = accuracy_to_sigma_m(
-        acc, params["default_gps_sigma_m"], params["accuracy_confidence"]
-    )
-
-    if mode == "orientation_at_gps":
-        t = t_fix[(t_fix >= t_ori[0]) & (t_fix <= t_ori[-1])]
-        keep = np.isin(t_fix, t)
-        enu, sig_h, age = enu_fix[keep], sig_h_fix[keep], np.zeros(len(t))
-    else:
-        rate = float(params["output_rate_hz"])
-        hold = params["gps_interpolation"] == "hold" or len(t_fix) == 1
-        lo = max(t_ori[0], t_fix[0])
-        hi = t_ori[-1] if hold else min(t_ori[-1], t_fix[-1])
-        if rate > 0:
-            t = np.arange(math.ceil(lo * rate - 1e-9), math.floor(hi * rate + 1e-9) + 1) / rate
-        else:
-            t = t_ori[(t_ori >= lo) & (t_ori <= hi)]
-        enu, sig_h, age = _interp_gps(t_fix, enu_fix, sig_h_fix, t, "hold" if hold else "linear")
-        fresh = age <= params["max_gps_age_s"]
-        t, enu, sig_h, age = t[fresh], enu[fresh], sig_h[fresh], age[fresh]
-
+    t_ori, q, d, sig = _usable_orientation(orientation, params)
+    t_fix, enu_fix, sig_h_fix = _usable_fixes(gps, origin, params)
+    t, enu, sig_h, age = _pose_epochs(mode, t_ori, t_fix, enu_fix, sig_h_fix, params)
     if len(t) == 0:
         return empty_pose()
     qi, di, sigi = _interp_orientation(t_ori, q, d, sig, t)
     az, el = enu_to_azel(di)
     geo = enu_to_geodetic(enu, *origin).reshape(-1, 3)
-    n = len(t)
+    sig_enu = np.column_stack([sig_h, sig_h, sig_h * params["vertical_sigma_factor"]])
     cols: dict[str, NDArray] = {
         "t_s": t,
-        "lat_deg": geo[:, 0],
-        "lon_deg": geo[:, 1],
-        "alt_m": geo[:, 2],
-        "e_m": enu[:, 0],
-        "n_m": enu[:, 1],
-        "u_m": enu[:, 2],
-        "sigma_e_m": sig_h,
-        "sigma_n_m": sig_h,
-        "sigma_u_m": sig_h * params["vertical_sigma_factor"],
-        "azimuth_deg": az,
-        "elevation_deg": el,
-        "sigma_azimuth_deg": sigi[:, 0],
-        "sigma_elevation_deg": sigi[:, 1],
-        "qw": qi[:, 0],
-        "qx": qi[:, 1],
-        "qy": qi[:, 2],
-        "qz": qi[:, 3],
+        **_named(GEODETIC_COLUMNS, geo),
+        **_named(ENU_COLUMNS, enu),
+        **_named(ENU_SIGMA_COLUMNS, sig_enu),
+        **_named(POINTING_COLUMNS, np.column_stack([az, el])),
+        **_named(POINTING_SIGMA_COLUMNS, sigi),
+        **_named(QUATERNION_COLUMNS, qi),
         "gps_age_s": age,
-        "origin_lat_deg": np.full(n, origin[0]),
-        "origin_lon_deg": np.full(n, origin[1]),
-        "origin_alt_m": np.full(n, origin[2]),
+        **_named(ORIGIN_COLUMNS, np.tile(np.asarray(origin, float), (len(t), 1))),
     }
     return pl.DataFrame({k: np.asarray(v, dtype=np.float64) for k, v in cols.items()})
