@@ -15,6 +15,8 @@ from sightline import quaternion as quat
 from sightline.adapters import field as fa
 from sightline.field.gps_static import compass_direction, gps_static_stats
 from sightline.field.metrics import cep_column, circular_mean_deg, observer_stats, solution_stats
+from sightline.field.session import paper_entry
+from sightline.field.tables import session_metrics, summary_table
 from sightline.geodesy import (
     azel_to_enu,
     enu_to_azel,
@@ -144,11 +146,11 @@ def test_gps_static_southeast_offset(rng):
 
 
 def test_paper_entry_follows_same_as(paper_values):
-    portrait = fa.paper_entry(paper_values, "deg90_portrait")
-    assert portrait == fa.paper_entry(paper_values, "deg90_tripod")
+    portrait = paper_entry(paper_values, "deg90_portrait")
+    assert portrait == paper_entry(paper_values, "deg90_tripod")
     assert portrait["sigma"] == [0.389, 0.401] and portrait["haversine_error_m"] == 3.8
-    assert fa.paper_entry(paper_values, None) is None
-    assert fa.paper_entry(paper_values, "no_such_test") is None
+    assert paper_entry(paper_values, None) is None
+    assert paper_entry(paper_values, "no_such_test") is None
 
 
 def _metrics_frame(session, methods, observers=("A", "B")):
@@ -184,9 +186,7 @@ def test_summary_table_one_row_per_session_and_method(paper_values):
     }
     obs = {"zeta": ["A", "B"], "alpha": ["A", "B"]}
     refs = {"zeta": "deg90_portrait", "alpha": None}
-    df = fa.summary_table(
-        metrics, obs, refs, paper_values, {"broken": "raw/broken/session.yaml: x"}
-    )
+    df = summary_table(metrics, obs, refs, paper_values, {"broken": "raw/broken/session.yaml: x"})
     assert df.select("session", "method").rows() == [
         ("alpha", "2d"),
         ("alpha", "ls3d"),
@@ -487,7 +487,7 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
     )
     sols = pl.read_parquet(isect_out.intersections)
     assert sorted(sols["set_id"].unique()) == ["A+B", "A+B+C", "A+C", "B+C"]
-    metrics, obs = fa.session_metrics(
+    metrics, obs = session_metrics(
         sols,
         pl.read_parquet(pair_out.pairs),
         {o: pl.read_parquet(p) for o, p in zip(geometry, poses, strict=True)},
@@ -500,7 +500,5 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
     assert (joint["abs_error_m"] < 0.3).all()
     assert "C_gps_sigma_lat_m" in joint.columns
     assert metrics.filter(pl.col("set_id") == "A+B")["C_gps_sigma_lat_m"].is_null().all()
-    summary = fa.summary_table(
-        {"s3": metrics}, {"s3": list(geometry)}, {"s3": None}, paper_values, {}
-    )
+    summary = summary_table({"s3": metrics}, {"s3": list(geometry)}, {"s3": None}, paper_values, {})
     assert summary.height == 3 and summary["n_epochs"].to_list() == [71, 71, 71]

@@ -7,7 +7,7 @@ bias (distance and compass direction).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -98,3 +98,36 @@ def gps_static_stats(
     for level in cep_levels:
         out[cep_column(level)] = float(unc.cep(r, level))
     return out
+
+
+def gps_static_row(
+    session: str, stats: Mapping[str, Any], paper: Mapping[str, Any] | None
+) -> dict[str, Any]:
+    """The row of ``gps_static.csv``: the session, its statistics and the report's values."""
+    paper = paper or {}
+    row = {"session": session, **stats}
+    return row | {
+        "paper_sigma_lat_m": paper.get("sigma_lat_m"),
+        "paper_sigma_lon_m": paper.get("sigma_lon_m"),
+        "paper_mean_offset_m": paper.get("mean_offset_m"),
+        "paper_direction": paper.get("direction"),
+    }
+
+
+def fixes_en(gps: pl.DataFrame, truth_lat: float, truth_lon: float) -> np.ndarray:
+    """East / north (N, 2), m, about the marker of the fixes with a latitude
+    (``static_fix_enu``)."""
+    fixes = gps.filter(pl.col("lat_deg").is_not_null())
+    if fixes.height == 0:
+        return np.zeros((0, 2))
+    return static_fix_enu(fixes, truth_lat, truth_lon)[:, :2]
+
+
+def figure_title(session: str, stats: Mapping[str, Any]) -> str:
+    """The figure's title: the session, its sigmas north / east and the mean offset."""
+    nan = float("nan")
+    return (
+        f"{session}: sigma {stats.get('sigma_lat_m', nan):.3f} m lat, "
+        f"{stats.get('sigma_lon_m', nan):.3f} m lon; mean "
+        f"{stats.get('mean_offset_m', nan):.1f} m {stats.get('direction', '')}"
+    )

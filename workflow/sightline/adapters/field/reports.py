@@ -1,0 +1,142 @@
+"""Rule adapters of the field-test reports ``field_metrics``, ``field_summary`` and
+``gps_static``.
+
+Each reads its inputs, calls :mod:`sightline.field.tables`, :mod:`sightline.field.scene`,
+:mod:`sightline.field.gps_static` and :mod:`sightline.field.pages`, and writes the CSV tables,
+the figures and the HTML page.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+import yaml
+
+from sightline.adapters.common import param, relpath, stage_log
+from sightline.adapters.field.stages import read_by_observer
+from sightline.field import figures as fig
+from sightline.field import gps_static as gs
+from sightline.field import pages
+from sightline.field import scene as sc
+from sightline.field import session as fs
+from sightline.field import tables as tb
+from sightline.provenance import provenance_record
+from sightline.report.tables import write_csv, write_html_page
+
+
+def _paper_values(path: str | Path) -> dict[str, Any]:
+    """The report's numbers (``paths.paper_values``)."""
+    return yaml.safe_load(Path(path).read_text()) or {}
+
+
+def gps_static_paper(session: Any, paper_values_path: str | Path) -> dict[str, Any] | None:
+    """The report's values for a gps_static session (its ``paper_ref``), or None."""
+    return fs.gps_static_entry(_paper_values(paper_values_path), session.spec.get("paper_ref"))
+
+
+def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str]) -> str:
+    return pages.provenance_note(stage, provenance_record(stage, params, inputs))
+
+
+def _write_page(path: str, page: pages.Page, image: str) -> None:
+    write_html_page(path, page.title, page.tables, page.notes, [relpath(image, path)])
+
+
+def run_metrics(input, output, params, wildcards, log) -> None:
+    """Rule ``field_metrics``: intersections -> metrics / observers / comparison tables, figure.
+
+    Params: ``metrics`` (config section), ``session`` (``session``, ``observers``, ``target``,
+    ``surveyed``, ``window_s``, ``paper_ref``, ``description``).
+    """
+    with stage_log(log, "field_metrics") as logger:
+        cfg = dict(param(params, "metrics"))
+        sess = dict(param(params, "session"))
+        observers = list(sess["observers"])
+        poses = read_by_observer(observers, param(input, "poses"))
+        gps = read_by_observer(observers, param(input, "gps"))
+        sols = pl.read_parquet(param(input, "intersections"))
+        pairs = pl.read_parquet(param(input, "pairs"))
+        metrics, obs = tb.session_metrics(sols, pairs, poses, gps, cfg, sess)
+        paper = fs.paper_entry(_paper_values(param(input, "paper_values")), sess.get("paper_ref"))
+        jset = fs.joint_set(observers)
+        comp = tb.comparison_table(metrics, obs, paper, jset)
+        write_csv(metrics, output.metrics_csv)
+        write_csv(obs, output.observers_csv)
+        write_csv(comp, output.comparison_csv)
+
+        origin, ref, truth = sc.scene_frame(poses, sess.get("target"))
+        obs_xy = sc.observer_clouds(gps, jset.split("+"), origin, ref, sess.get("window_s"))
+        clouds, stats = sc.intersection_clouds(sols, metrics, ref, jset)
+        title = sc.session_title(wildcards.session, sess.get("description"))
+        confidence = float(cfg["ellipse_confidence"])
+        fig.session_figure(output.figure, title, obs_xy, clouds, stats, truth, confidence)
+        inputs = [
+            param(input, "intersections"),
+            param(input, "pairs"),
+            *param(input, "poses"),
+            *param(input, "gps"),
+        ]
+        note = _provenance_note("field_metrics", {**cfg, **sess}, inputs)
+        page = pages.metrics_page(
+            wildcards.session, sess.get("description"), comp, metrics, obs, note
+        )
+        _write_page(output.metrics_html, page, output.figure)
+        logger.info("wrote metrics for %d solution groups", metrics.height)
+
+
+def run_summary(input, output, params, log) -> None:
+    """Rule ``field_summary``: every session's metrics -> summary table + overview figure.
+
+    Params: ``sessions`` (ids, in the order of ``input.metrics``), ``observers``
+    {session: [observers]}, ``paper_refs`` {session: key}, ``failed`` {session: error}.
+    """
+    with stage_log(log, "field_summary") as logger:
+        sessions = list(param(params, "sessions"))
+        observers_of = dict(param(params, "observers"))
+        metrics = {
+            s: pl.read_csv(f) for s, f in zip(sessions, param(input, "metrics"), strict=True)
+        }
+        obs = {s: pl.read_csv(f) for s, f in zip(sessions, param(input, "observers"), strict=True)}
+        paper_values = _paper_values(param(input, "paper_values"))
+        failed = dict(param(params, "failed") or {})
+        df = tb.summary_table(
+            metrics, observers_of, dict(param(params, "paper_refs")), paper_values, failed
+        )
+        write_csv(df, output.csv)
+        panels = [
+            sc.overview_panel(s, metrics[s], obs[s], fs.joint_set(observers_of[s]))
+            for s in sessions
+        ]
+        fig.overview_figure(output.overview, panels)
+        _write_page(output.html, pages.summary_page(df, failed), output.overview)
+        logger.info("summary of %d sessions (%d failed)", len(sessions), len(failed))
+
+
+def run_gps_static(input, output, params, wildcards, log) -> None:
+    """Rule ``gps_static``: a phone on a surveyed marker -> precision/bias table and figure.
+
+    Params: ``metrics`` (config section), ``session`` (``truth``, ``paper``: the report's
+    values or None, ``description``).
+    """
+    with stage_log(log, "gps_static") as logger:
+        cfg = dict(param(params, "metrics"))
+        sess = dict(param(params, "session"))
+        gps = pl.read_parquet(param(input, "gps"))
+        truth = sess["truth"]
+        stats = gs.gps_static_stats(gps, truth["lat"], truth["lon"], cfg["cep_levels"])
+        df = pl.DataFrame([gs.gps_static_row(wildcards.session, stats, sess.get("paper"))])
+        write_csv(df, output.csv)
+        fig.gps_static_figure(
+            output.figure,
+            gs.figure_title(wildcards.session, stats),
+            gs.fixes_en(gps, truth["lat"], truth["lon"]),
+            stats,
+            float(cfg["ellipse_confidence"]),
+        )
+        note = _provenance_note("gps_static", {**cfg, **sess}, [param(input, "gps")])
+        page = pages.gps_static_page(wildcards.session, sess.get("description"), df, note)
+        _write_page(output.html, page, output.figure)
+        logger.info("%s: %d fixes", wildcards.session, stats["n_fixes"])
