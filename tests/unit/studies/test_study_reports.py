@@ -12,7 +12,7 @@ from support import REPO_ROOT, tiny_studies
 from sightline.adapters import report as report_adapter
 from sightline.adapters import studies as A
 from sightline.provenance import read_provenance
-from sightline.report.paper_comparison import COLUMNS, _Rows, build_comparison
+from sightline.report.paper_comparison import COLUMNS, Rows, build_comparison
 from sightline.studies import mc2d, mc3d
 
 ROOT = REPO_ROOT
@@ -56,7 +56,7 @@ class Params:
 
 
 def test_number_rows_use_interval_and_tolerance():
-    r = _Rows(1.96, [])
+    r = Rows(1.96, [])
     r.number("s", "in interval", 10.0, 10.1, se=0.1)
     r.number("s", "outside", 10.0, 10.5, se=0.1)
     r.number("s", "within tolerance", 10.0, 10.5, se=None, tol=0.6)

@@ -11,6 +11,7 @@ import yaml
 from sightline.adapters.common import param, stage_log
 from sightline.provenance import write_parquet
 from sightline.report.index import write_index
+from sightline.report.prose import prose
 from sightline.report.tables import gt_table, write_csv, write_html_page
 
 
@@ -39,7 +40,7 @@ def _read_optional_csv(path: str | None, logger) -> pl.DataFrame | None:
 
 def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
     """``reports/paper_comparison.{csv,html}``: every number and finding of the report."""
-    from sightline.report.paper_comparison import build_comparison
+    from sightline.report.paper_comparison import build_comparison, page_notes, summary_by_section
 
     tol = dict(param(params, "comparison"))
     with stage_log(log, "paper_comparison") as logger:
@@ -61,26 +62,12 @@ def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
         present = [f for f in [str(p) for p in input] if Path(f).exists()]
         write_parquet(df, output.parquet, "paper_comparison", {"tolerances": tol}, present)
         write_csv(df, output.csv)
-        n_ok = int((df["status"] == "agrees").sum())
-        by_sec = df.group_by("section", maintain_order=True).agg(
-            pl.len().alias("rows"),
-            (pl.col("status") == "agrees").sum().alias("agrees"),
-            (pl.col("status") == "differs").sum().alias("differs"),
-        )
-        notes = [
-            f"{df.height} rows: {n_ok} agree, {df.height - n_ok} differ. A numeric row agrees "
-            "when the report's "
-            "value lies within the reproduced value's Monte Carlo 95% interval widened by the "
-            "tolerance; a finding "
-            "(empty paper_value) agrees when the criterion in its note holds.",
-            "Chapter 6 rows compare against SIMULATED stand-in recordings, not the report's "
-            "field data.",
-            "Differences and their likely reasons are discussed in the README, section "
-            "'Results and departures from the report'.",
-        ]
+        page = "paper_comparison.page"
         gts = [
-            gt_table(by_sec, "Summary by section", decimals=0),
-            gt_table(df.drop("source"), "Paper comparison", decimals=4),
+            gt_table(summary_by_section(df), prose("report", f"{page}.summary_table"), decimals=0),
+            gt_table(df.drop("source"), prose("report", f"{page}.table"), decimals=4),
         ]
-        write_html_page(output.html, "Reproduction of the reference report: comparison", gts, notes)
-        logger.info("paper_comparison: %d rows, %d agree", df.height, n_ok)
+        write_html_page(output.html, prose("report", f"{page}.title"), gts, page_notes(df))
+        logger.info(
+            "paper_comparison: %d rows, %d agree", df.height, (df["status"] == "agrees").sum()
+        )
