@@ -3,11 +3,10 @@
 # data file named in config `zero_error`, results in reports/validation/), the Monte Carlo
 # studies of Chapter 5, the Cramer-Rao bound and the efficiency of the weighted
 # least-squares intersection (reports/simulations/).
-from sightline.adapters import zero_error as zero_error_adapter
 from sightline.adapters import studies as studies_adapter
 
 ZERO_ERROR_DIR = f"{REPORTS}/validation"
-ZERO_ERROR_GROUPS = zero_error_adapter.group_ids(config["zero_error"]["scenarios_file"])
+ZERO_ERROR_GROUPS = studies_adapter.zero_error_groups(config["zero_error"]["scenarios_file"])
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
@@ -165,7 +164,7 @@ rule zero_error_2d:
     params:
         zero_error=config["zero_error"],
     run:
-        zero_error_adapter.run_2d(input, output, params, log)
+        studies_adapter.run_zero_error_2d(input, output, params, log)
 
 
 rule zero_error_3d:
@@ -182,7 +181,7 @@ rule zero_error_3d:
     params:
         zero_error=config["zero_error"],
     run:
-        zero_error_adapter.run_3d(input, output, params, log)
+        studies_adapter.run_zero_error_3d(input, output, params, log)
 
 
 TARGETS.extend(

@@ -10,7 +10,7 @@ import polars as pl
 import pytest
 import yaml
 
-from sightline.adapters import zero_error as adapter
+from sightline.adapters import studies as adapter
 from sightline.errors import SightlineError
 from sightline.geodesy import wrap_deg
 from sightline.studies import zero_error as ze
@@ -217,8 +217,8 @@ def _io(tmp_path: Path, repo_root: Path, spec: dict):
 def test_adapters_write_reports_deterministically(tmp_path, repo_root, spec):
     inp, params, o2, o3 = _io(tmp_path, repo_root, spec)
     log2, log3 = [str(tmp_path / "l2.log")], [str(tmp_path / "l3.log")]
-    adapter.run_2d(inp, o2, params, log2)
-    adapter.run_3d(inp, o3, params, log3)
+    adapter.run_zero_error_2d(inp, o2, params, log2)
+    adapter.run_zero_error_3d(inp, o3, params, log3)
     files = [o2.csv, o2.html, o2.figure, o2.errors_figure, o3.csv, o3.html, *o3.figures]
     first = {f: Path(f).read_bytes() for f in files}
     for f in (o2.figure, o2.errors_figure, *o3.figures):
@@ -231,7 +231,7 @@ def test_adapters_write_reports_deterministically(tmp_path, repo_root, spec):
     assert pl.read_csv(o2.csv)["error_m"].max() <= BOUND_M
     assert pl.read_csv(o3.csv)["matches_paper"].all()
     assert "pass=True" in Path(log2[0]).read_text()
-    adapter.run_2d(inp, o2, params, log2)
-    adapter.run_3d(inp, o3, params, log3)
+    adapter.run_zero_error_2d(inp, o2, params, log2)
+    adapter.run_zero_error_3d(inp, o3, params, log3)
     for f in files:
         assert Path(f).read_bytes() == first[f], f"{f} is not byte-identical on a rerun"

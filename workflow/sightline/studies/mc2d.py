@@ -100,6 +100,11 @@ def _predicted_cols(pa, ha, pb, hb, sigma_pos_m, sigma_heading_deg) -> dict[str,
     }
 
 
+def _with_excluded(df: pl.DataFrame) -> pl.DataFrame:
+    """``df`` with ``n_excluded = n_behind + n_parallel`` (solutions left out) appended."""
+    return df.with_columns((pl.col("n_behind") + pl.col("n_parallel")).alias("n_excluded"))
+
+
 def _frame(cols: Mapping[str, Any]) -> pl.DataFrame:
     return pl.DataFrame({k: np.asarray(v).ravel() for k, v in cols.items()})
 
@@ -181,7 +186,7 @@ def mc2d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
             }
         )
         samples[name] = e
-    return pl.DataFrame(rows), samples
+    return _with_excluded(pl.DataFrame(rows)), samples
 
 
 # --------------------------------------------------------------------------------------------
@@ -195,7 +200,8 @@ def mc2d_distance(params: Mapping[str, Any]) -> tuple[pl.DataFrame, pl.DataFrame
     Returns
     -------
     runs : polars.DataFrame
-        One row per (run, distance): the run's sigmas, radial statistics, CRLB.
+        One row per (run, distance): the run's sigmas, radial statistics, CRLB and the
+        exclusion counts (``n_behind``, ``n_parallel``, ``n_excluded``).
     bias : polars.DataFrame
         One row per (heading sigma with a matched pair of runs, distance): the position-error
         bias ``mean radial(run with sigma_position) - mean radial(run with ~0 position
@@ -259,7 +265,7 @@ def mc2d_distance(params: Mapping[str, Any]) -> tuple[pl.DataFrame, pl.DataFrame
                 }
             )
     run_df = pl.DataFrame(run_rows).with_columns(pl.col("n").cast(pl.Int64))
-    return run_df.sort(["run", "distance_m"]), pl.DataFrame(bias_rows).sort(
+    return _with_excluded(run_df.sort(["run", "distance_m"])), pl.DataFrame(bias_rows).sort(
         ["sigma_heading_deg", "distance_m"]
     )
 

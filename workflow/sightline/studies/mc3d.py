@@ -9,7 +9,7 @@ common perpendicular, identical to Eq. 2-29). Errors are taken about the zero-er
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -178,6 +178,56 @@ def mc3d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
         )
         samples[name] = err[0]
     return _int_cols(df), samples
+
+
+#: Columns the ``mc3d_static`` table leads with: our per-axis RMS, then the report's.
+STATIC_LEAD = [
+    "scenario",
+    "rms_x_m",
+    "rms_y_m",
+    "rms_z_m",
+    "paper_rms_x_m",
+    "paper_rms_y_m",
+    "paper_rms_z_m",
+]
+
+
+def with_paper_rms(df: pl.DataFrame, paper_rms: Mapping[str, Sequence[float]]) -> pl.DataFrame:
+    """The static scenarios with the report's RMS values beside ours.
+
+    Parameters
+    ----------
+    df : polars.DataFrame
+        :func:`mc3d_static`'s summary.
+    paper_rms : mapping
+        ``{scenario name: [rms_x, rms_y, rms_z]}`` as the report prints them, m.
+
+    Returns
+    -------
+    polars.DataFrame
+        ``df`` with ``paper_rms_{x,y,z}_m`` (null for a scenario the report does not list) and
+        ``rel_diff_{x,y,z}`` = reproduced / report - 1 appended.
+    """
+    return df.with_columns(
+        *[
+            pl.col("scenario")
+            .replace_strict(
+                {k: v[i] for k, v in paper_rms.items()}, default=None, return_dtype=pl.Float64
+            )
+            .alias(f"paper_rms_{c}_m")
+            for i, c in enumerate("xyz")
+        ]
+    ).with_columns(
+        *[
+            (pl.col(f"rms_{c}_m") / pl.col(f"paper_rms_{c}_m") - 1).alias(f"rel_diff_{c}")
+            for c in "xyz"
+        ]
+    )
+
+
+def paper_first(df: pl.DataFrame) -> pl.DataFrame:
+    """The columns of :func:`with_paper_rms`'s frame reordered to start with :data:`STATIC_LEAD`."""
+    return df.select(STATIC_LEAD + [c for c in df.columns if c not in STATIC_LEAD])
 
 
 # --------------------------------------------------------------------------------------------

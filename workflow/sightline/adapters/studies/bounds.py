@@ -1,0 +1,49 @@
+"""Adapters of the rules that hold the Monte Carlo against the first-order covariance and the
+Cramer-Rao bound: ``covariance_mapping`` (report Section 5.1.4 and its 3-D form) and
+``efficiency`` (beyond the report: the weighted least squares).
+
+Each ``run_*`` takes Snakemake's ``(input, output, params, log)`` (outputs by name, see
+``workflow/rules/studies.smk``).
+"""
+
+from __future__ import annotations
+
+import polars as pl
+
+from sightline.adapters.common import param, stage_log
+from sightline.adapters.studies.writing import named, write_frame, write_study_page
+from sightline.studies import efficiency as eff
+from sightline.studies import figures, mc2d, mc3d, pages, plots
+
+#: Figure roles of ``covariance_mapping`` -> output names.
+COVARIANCE_FIGURES = {"predicted": "fig_predicted", "diff": "fig_diff", "three_d": "fig_3d"}
+
+
+def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.1.4 and its 3-D form: Monte Carlo vs first-order covariance."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "covariance_mapping") as logger:
+        cm = mc2d.covariance_mapping_2d(pl.read_parquet(input.sweep), p["exclude_distances_m"])
+        cm3 = mc3d.covariance_mapping_3d(
+            pl.read_parquet(input.static3d), pl.read_parquet(input.moving)
+        )
+        write_frame(cm, output.parquet, output.csv, "covariance_mapping", p, input)
+        write_frame(cm3, output.parquet_3d, output.csv_3d, "covariance_mapping", p, input)
+        images = figures.covariance_mapping(cm, cm3, named(output, COVARIANCE_FIGURES))
+        write_study_page(output.html, pages.covariance_mapping(cm, cm3, p), images)
+        logger.info("covariance_mapping: %d 2-D rows, %d 3-D rows", cm.height, cm3.height)
+
+
+def run_efficiency(input, output, params, log) -> None:  # noqa: A002
+    """Beyond the report: weighted vs unweighted least squares against the bound."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "efficiency") as logger:
+        df = eff.efficiency(p)
+        write_frame(df, output.parquet, output.csv, "efficiency", p, input)
+        plots.efficiency_plot(df, output.fig)
+        write_study_page(output.html, pages.efficiency(df, p), [output.fig])
+        logger.info(
+            "efficiency: %d configurations, %d meet the bound",
+            df.height,
+            int(df["meets_bound"].sum()),
+        )

@@ -1,0 +1,81 @@
+"""Adapters of the 2-D Monte Carlo rules (report Sections 5.1.1-5.1.3).
+
+Each ``run_*`` takes Snakemake's ``(input, output, params, log)`` (outputs by name, see
+``workflow/rules/studies.smk``): run the engine of :mod:`sightline.studies.mc2d` with the
+rule's ``study`` parameters, write the Parquet twin with provenance and the CSV, draw the
+study's figures and write its page under ``reports/simulations/``.
+"""
+
+from __future__ import annotations
+
+from sightline.adapters.common import param, stage_log
+from sightline.adapters.studies.writing import named, write_frame, write_study_page
+from sightline.studies import figures, mc2d, pages
+
+#: Output names of the figures of ``mc2d_static`` (the figure roles).
+MC2D_STATIC_FIGURES = (
+    "cloud",
+    "x_hist",
+    "y_hist",
+    "radial_hist",
+    "radial_zero_orientation",
+    "radial_zero_orientation_90deg",
+)
+#: Figure roles of ``mc2d_distance`` -> output names.
+MC2D_DISTANCE_FIGURES = {
+    "first": "fig_first",
+    "all": "fig_all",
+    "bias": "fig_bias",
+    "share": "fig_share",
+}
+#: Figure roles (noise variants and the comparison) of ``angle_sweep_2d`` -> output names.
+ANGLE_SWEEP_FIGURES = {
+    "both": "fig_both",
+    "position_only": "fig_position",
+    "orientation_only": "fig_orientation",
+    "compare": "fig_compare",
+}
+
+
+def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.1.1: ``mc2d_static`` table, cloud and histograms (Figures 5-4..5-9)."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "mc2d_static") as logger:
+        df, samples = mc2d.mc2d_static(p)
+        write_frame(df, output.parquet, output.csv, "mc2d_static", p, input)
+        images = figures.mc2d_static(samples, p, named(output, MC2D_STATIC_FIGURES))
+        write_study_page(output.html, pages.mc2d_static(df, p), images)
+        logger.info("mc2d_static: %d variants, %d draws", df.height, p["iterations"])
+
+
+def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.1.2: the twelve runs, the position-error bias and its share (Figs 5-13..5-16)."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "mc2d_distance") as logger:
+        runs, bias = mc2d.mc2d_distance(p)
+        write_frame(runs, output.parquet, output.csv, "mc2d_distance", p, input)
+        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", p, input)
+        images = figures.mc2d_distance(
+            runs, bias, int(p["figure_5_13_run"]), named(output, MC2D_DISTANCE_FIGURES)
+        )
+        write_study_page(output.html, pages.mc2d_distance(runs, bias), images)
+        logger.info("mc2d_distance: %d rows", runs.height)
+
+
+def run_angle_sweep_2d(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.1.3: ``angle_sweep_2d`` and Figures 5-19..5-22."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "angle_sweep_2d") as logger:
+        df = mc2d.angle_sweep_2d(p)
+        write_frame(df, output.parquet, output.csv, "angle_sweep_2d", p, input)
+        images = figures.variant_sweeps(
+            "angle_sweep_2d",
+            df,
+            "distance_m",
+            ("orientation_only", "position_only"),
+            named(output, ANGLE_SWEEP_FIGURES),
+        )
+        write_study_page(output.html, pages.angle_sweep_2d(df), images)
+        logger.info(
+            "angle_sweep_2d: %d rows, %d excluded draws", df.height, int(df["n_excluded"].sum())
+        )

@@ -1,0 +1,84 @@
+"""Adapters of the 3-D Monte Carlo rules (report Sections 5.2.1-5.2.3).
+
+Each ``run_*`` takes Snakemake's ``(input, output, params, log)`` (outputs by name, see
+``workflow/rules/studies.smk``): run the engine of :mod:`sightline.studies.mc3d` with the
+rule's ``study`` parameters, write the Parquet twin with provenance and the CSV, draw the
+study's figures and write its page under ``reports/simulations/``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from sightline.adapters.common import param, stage_log
+from sightline.adapters.studies.writing import inputs_of, named, write_frame, write_study_page
+from sightline.errors import ConfigError
+from sightline.provenance import write_parquet
+from sightline.report.tables import write_csv
+from sightline.studies import figures, mc3d, pages
+
+#: Figure roles (noise variants and the comparison) of ``mc3d_moving`` -> output names.
+MOVING_FIGURES = {
+    "both": "fig_both",
+    "location_only": "fig_location",
+    "orientation_only": "fig_orientation",
+    "compare": "fig_bounds",
+}
+
+
+def read_paper_rms(paper_file: str) -> dict[str, list[float]]:
+    """The report's per-axis RMS of each static scenario, from ``data/paper_values.yaml``.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file when ``mc_3d_static.scenarios.*.rms`` cannot be read.
+    """
+    try:
+        data = yaml.safe_load(Path(paper_file).read_text())
+        return {str(k): v["rms"] for k, v in data["mc_3d_static"]["scenarios"].items()}
+    except (OSError, KeyError, TypeError, yaml.YAMLError) as exc:
+        raise ConfigError(
+            f"{paper_file}: cannot read mc_3d_static.scenarios.*.rms ({exc})"
+        ) from exc
+
+
+def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.2.1: ``mc3d_static`` with the report's RMS values side by side."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "mc3d_static") as logger:
+        df, samples = mc3d.mc3d_static(p)
+        df = mc3d.with_paper_rms(df, read_paper_rms(input.paper))
+        write_parquet(df, output.parquet, "mc3d_static", p, inputs_of(input))
+        df = mc3d.paper_first(df)
+        write_csv(df, output.csv)
+        names = [s["name"] for s in p["scenarios"]]
+        images = figures.mc3d_static(samples, names, list(output.figs))
+        write_study_page(output.html, pages.mc3d_static(df, p, mc3d.STATIC_LEAD), images)
+        logger.info("mc3d_static: %d scenarios", df.height)
+
+
+def run_mc3d_noise_sweep(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.2.2: the four noise sweeps with the per-axis bound."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "mc3d_noise_sweep") as logger:
+        df = mc3d.mc3d_noise_sweep(p)
+        write_frame(df, output.parquet, output.csv, "mc3d_noise_sweep", p, input)
+        images = figures.mc3d_noise_sweep(df, p["sweeps"], list(output.figs))
+        write_study_page(output.html, pages.mc3d_noise_sweep(df), images)
+        logger.info("mc3d_noise_sweep: %d rows", df.height)
+
+
+def run_mc3d_moving(input, output, params, log) -> None:  # noqa: A002
+    """Section 5.2.3: moving observers (Figures 5-59..5-62)."""
+    p = dict(param(params, "study"))
+    with stage_log(log, "mc3d_moving") as logger:
+        df = mc3d.mc3d_moving(p)
+        write_frame(df, output.parquet, output.csv, "mc3d_moving", p, input)
+        images = figures.variant_sweeps(
+            "mc3d_moving", df, "radius_m", ("both", "location_only"), named(output, MOVING_FIGURES)
+        )
+        write_study_page(output.html, pages.mc3d_moving(df, p), images)
+        logger.info("mc3d_moving: %d rows", df.height)

@@ -1,0 +1,47 @@
+"""Writers shared by the studies adapters: the Parquet + CSV twins and the HTML page."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+from great_tables import GT
+
+from sightline.adapters.common import param, relpath
+from sightline.provenance import write_parquet
+from sightline.report.tables import gt_table, write_csv, write_html_page
+from sightline.studies.pages import StudyPage
+
+
+def inputs_of(input_: Any) -> list[str]:
+    """The rule's input files as strings (none for the studies that draw their own data)."""
+    return [str(p) for p in (list(input_) if input_ else [])]
+
+
+def write_frame(
+    df: pl.DataFrame, parquet: str, csv: str, stage: str, params: Mapping[str, Any], input_: Any
+) -> None:
+    """``df`` as Parquet (with the provenance of ``stage``, ``params``, inputs) and as CSV."""
+    write_parquet(df, parquet, stage, params, inputs_of(input_))
+    write_csv(df, csv)
+
+
+def named(output: Any, roles: Sequence[str] | Mapping[str, str]) -> dict[str, str]:
+    """Files of the rule's named outputs by figure role (``{role: output name}`` or names)."""
+    pairs = roles.items() if isinstance(roles, Mapping) else ((r, r) for r in roles)
+    return {role: str(param(output, name)) for role, name in pairs}
+
+
+def write_page(
+    html: str, title: str, tables: Sequence[GT], notes: Sequence[str], images: Sequence[Any]
+) -> None:
+    """The HTML page with its tables, notes and the figures linked relative to the page."""
+    write_html_page(html, title, tables, notes, [relpath(p, html) for p in images])
+
+
+def write_study_page(html: str, page: StudyPage, images: Sequence[str | Path]) -> None:
+    """A study's page: its tables formatted to four decimals."""
+    tables = [gt_table(df, caption, decimals=4) for df, caption in page.tables]
+    write_page(html, page.title, tables, page.notes, images)
