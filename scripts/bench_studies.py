@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from sightline.studies import efficiency, kernels, mc2d, mc3d
+from sightline.studies import common, efficiency, kernels, mc2d, mc3d
 
 STUDIES = {
     "mc2d_static (5.1.1)": ("mc2d_static", mc2d.mc2d_static),
@@ -38,16 +38,15 @@ def warm_up() -> float:
     pose = np.array([[0.0, 0.0, 0.0, 45.0, 0.0]])
     sig = np.array([[1.0, 1.0, 1.0, 1.0, 1.0]])
     kernels.run_pair3d(pose, pose + [100, 0, 0, -90, 0], sig, sig, z, np.array([[50.0, 50.0, 0.0]]))
-    kernels.run_pair2d(
+    pairs = common.Pairs2D(
         np.array([[0.0, 0.0]]),
         np.array([45.0]),
         np.array([[100.0, 0.0]]),
         np.array([-45.0]),
         np.array([1.0]),
         np.array([1.0]),
-        z[:, :6],
-        np.array([50.0, 50.0]),
     )
+    kernels.run_pair2d(pairs, z[:, :6], np.array([50.0, 50.0]))
     return time.perf_counter() - t0
 
 

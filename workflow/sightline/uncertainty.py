@@ -172,10 +172,8 @@ def intersection_2d_covariance(
 
     Parameters
     ----------
-    p_a, p_b : array_like, shape (..., 2)
-        Observer positions (east, north), m.
-    az_a_deg, az_b_deg : array_like, shape (...)
-        Bearings, degrees clockwise from north.
+    p_a, az_a_deg, p_b, az_b_deg : array_like
+        The two bearings, as for :func:`intersection_2d_jacobian`.
     cov_pos_a_m2, cov_pos_b_m2 : array_like, shape (..., 2, 2) or (...) or scalar
         Observer position covariance, m^2 (a scalar / non-matrix array is an isotropic
         variance per axis).
@@ -434,10 +432,8 @@ def crlb_bearing_3d(
 
     Parameters
     ----------
-    target_m : array_like, shape (..., 3)
-        True target position, ENU m.
-    observers_m : array_like, shape (..., K, 3)
-        True observer positions, ENU m.
+    target_m, observers_m : array_like, shapes (..., 3) and (..., K, 3)
+        True positions of the target and of the observers, ENU m.
     sigma_az_rad, sigma_el_rad : array_like, broadcastable to (..., K)
         Azimuth and elevation standard deviations, rad.
     cov_pos_m2 : array_like, shape (..., K, 3, 3) or (..., K) or scalar
@@ -567,42 +563,3 @@ def robust_summary(radial_errors: ArrayLike, axis: int = -1) -> dict[str, NDArra
         "cep95_m": q[1],
         "n": np.sum(np.isfinite(d), axis=axis),
     }
-
-
-def gaussian_mean_norm(cov: ArrayLike, n_dirs: int = 256) -> NDArray[np.float64]:
-    """Mean Euclidean norm ``E|x|`` of ``x ~ N(0, cov)`` for 2-D or 3-D covariances.
-
-    Parameters
-    ----------
-    cov : array_like, shape (..., D, D), D in {2, 3}
-        Covariance, m^2.
-    n_dirs : int
-        Quadrature directions (2-D: equally spaced on the circle, spectrally accurate;
-        3-D: a Fibonacci sphere of ``n_dirs**2 // 16`` points, accurate to ~1e-5 relative).
-
-    Returns
-    -------
-    ndarray, shape (...)
-        ``E|x| = E|z| * mean_dir sqrt(w^T cov w)`` with ``z`` standard normal and ``w`` uniform
-        on the unit sphere (``|z|`` and ``z/|z|`` are independent): ``E|z| = sqrt(pi/2)`` in
-        2-D and ``2 sqrt(2/pi)`` in 3-D. Used to draw the Cramer-Rao bound on mean-radial-error
-        plots (the mean radial error of a Gaussian estimator at the bound).
-    """
-    c = np.asarray(cov, dtype=np.float64)
-    dim = c.shape[-1]
-    if dim == 2:
-        t = (np.arange(n_dirs) + 0.5) * (2 * np.pi / n_dirs)
-        w = np.stack([np.cos(t), np.sin(t)], axis=-1)
-        scale = np.sqrt(np.pi / 2)
-    elif dim == 3:
-        m = max(n_dirs**2 // 16, 64)
-        i = np.arange(m) + 0.5
-        zc = 1 - 2 * i / m
-        phi = np.pi * (1 + 5**0.5) * i
-        rc = np.sqrt(1 - zc**2)
-        w = np.stack([rc * np.cos(phi), rc * np.sin(phi), zc], axis=-1)
-        scale = 2 * np.sqrt(2 / np.pi)
-    else:
-        raise ValueError(f"covariance must be 2 x 2 or 3 x 3; got {c.shape}")
-    quad = np.einsum("di,...ij,dj->...d", w, c, w)
-    return scale * np.mean(np.sqrt(np.clip(quad, 0.0, None)), axis=-1)

@@ -295,17 +295,3 @@ def test_cep_and_robust_summary():
     assert s["n"] == 1000 and s["cep50_m"] == s["median_radial_m"]
     assert s["mean_radial_m"] == pytest.approx(np.mean(d[:1000]))
     assert s["rms_m"] == pytest.approx(np.sqrt(np.mean(d[:1000] ** 2)))
-
-
-def test_gaussian_mean_norm():
-    assert U.gaussian_mean_norm(4.0 * np.eye(2)) == pytest.approx(2 * np.sqrt(np.pi / 2), rel=1e-9)
-    assert U.gaussian_mean_norm(np.diag([9.0, 0.0])) == pytest.approx(
-        3 * np.sqrt(2 / np.pi), rel=1e-4
-    )
-    assert U.gaussian_mean_norm(np.eye(3)) == pytest.approx(2 * np.sqrt(2 / np.pi), rel=1e-4)
-    rng = np.random.default_rng(RNG_SEED)
-    cov = np.array([[4.0, 1.0, 0.5], [1.0, 2.0, 0.0], [0.5, 0.0, 1.0]])
-    x = rng.multivariate_normal(np.zeros(3), cov, 400_000)
-    assert U.gaussian_mean_norm(cov) == pytest.approx(np.mean(np.linalg.norm(x, axis=1)), rel=0.005)
-    with pytest.raises(ValueError):
-        U.gaussian_mean_norm(np.eye(4))

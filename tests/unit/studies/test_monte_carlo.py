@@ -81,14 +81,33 @@ def test_k_line_ls_and_weighted_kernel_match_reference(dims, k):
     np.testing.assert_allclose(r1, ref1.range_m, rtol=1e-7, atol=1e-6)
 
 
+def test_gaussian_mean_norm():
+    assert common.gaussian_mean_norm(4.0 * np.eye(2)) == pytest.approx(
+        2 * np.sqrt(np.pi / 2), rel=1e-9
+    )
+    assert common.gaussian_mean_norm(np.diag([9.0, 0.0])) == pytest.approx(
+        3 * np.sqrt(2 / np.pi), rel=1e-4
+    )
+    assert common.gaussian_mean_norm(np.eye(3)) == pytest.approx(2 * np.sqrt(2 / np.pi), rel=1e-4)
+    rng = np.random.default_rng(20240601)
+    cov = np.array([[4.0, 1.0, 0.5], [1.0, 2.0, 0.0], [0.5, 0.0, 1.0]])
+    x = rng.multivariate_normal(np.zeros(3), cov, 400_000)
+    assert common.gaussian_mean_norm(cov) == pytest.approx(
+        np.mean(np.linalg.norm(x, axis=1)), rel=0.005
+    )
+    with pytest.raises(ValueError):
+        common.gaussian_mean_norm(np.eye(4))
+
+
 def test_compiled_2d_kernel_matches_numpy_reference():
     z = common.standard_draws(3, 3000, 6)
     target = np.array([200.0, 200.0])
     pa, ha, pb, hb = mc2d.angle_sweep_geometry(target, 270.0, np.array([20.0, 90.0, 155.0]), 25.0)
     sp, sh = np.array([2.5, 2.5, 0.0]), np.array([1.0, 0.0, 1.0])
-    err, n_behind, n_par = mc2d.simulate_pair_2d(pa, ha, pb, hb, sp, sh, z, target)
+    pairs = common.Pairs2D(pa, ha, pb, hb, sp, sh)
+    err, n_behind, n_par = mc2d.simulate_pair_2d(pairs, z, target)
     ref = common.radial_stats(err)
-    got = kernels.run_pair2d(pa, ha, pb, hb, sp, sh, z, target)
+    got = kernels.run_pair2d(pairs, z, target)
     for key, val in ref.items():
         np.testing.assert_allclose(got[key], val, rtol=1e-9, atol=1e-11, err_msg=key)
     np.testing.assert_array_equal(got["n_behind"], n_behind)

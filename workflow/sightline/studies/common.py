@@ -7,6 +7,8 @@ against ``intersect_bearings_2d`` / ``intersect_ls`` / ``uncertainty.weighted_ls
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import stats
@@ -15,6 +17,20 @@ from sightline.uncertainty import VAR_FLOOR_M2
 
 #: |sin| of the angle between two lines below which they count as parallel.
 PARALLEL_SIN_TOL = 1e-12
+
+
+class Pairs2D(NamedTuple):
+    """C two-observer 2-D configurations, both observers with the same noise.
+
+    Headings are degrees clockwise from +y (the report's Chapter 5 convention).
+    """
+
+    pa: NDArray  # (C, 2) true position of observer A, m
+    ha_deg: NDArray  # (C,) true heading of A, deg
+    pb: NDArray  # (C, 2) true position of observer B, m
+    hb_deg: NDArray  # (C,) true heading of B, deg
+    sigma_pos_m: NDArray  # (C,) position noise per axis, m
+    sigma_heading_deg: NDArray  # (C,) heading noise, deg
 
 
 def grid(start: float, stop: float, step: float) -> NDArray[np.float64]:
@@ -198,6 +214,50 @@ def weighted_ls_point(
     w = w / np.max(w, axis=-1, keepdims=True)
     p1, r1, sing1 = ls_point(a, u, w)
     return p0, r0, p1, r1, sing0 | sing1
+
+
+# --------------------------------------------------------------------------------------------
+# the bound drawn as a mean radial error
+# --------------------------------------------------------------------------------------------
+
+
+def gaussian_mean_norm(cov: ArrayLike, n_dirs: int = 256) -> NDArray[np.float64]:
+    """Mean Euclidean norm ``E|x|`` of ``x ~ N(0, cov)`` for 2-D or 3-D covariances.
+
+    Parameters
+    ----------
+    cov : array_like, shape (..., D, D), D in {2, 3}
+        Covariance, m^2.
+    n_dirs : int
+        Quadrature directions (2-D: equally spaced on the circle, spectrally accurate;
+        3-D: a Fibonacci sphere of ``n_dirs**2 // 16`` points, accurate to ~1e-5 relative).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        ``E|x| = E|z| * mean_dir sqrt(w^T cov w)`` with ``z`` standard normal and ``w`` uniform
+        on the unit sphere (``|z|`` and ``z/|z|`` are independent): ``E|z| = sqrt(pi/2)`` in
+        2-D and ``2 sqrt(2/pi)`` in 3-D. Used to draw the Cramer-Rao bound on mean-radial-error
+        plots (the mean radial error of a Gaussian estimator at the bound).
+    """
+    c = np.asarray(cov, dtype=np.float64)
+    dim = c.shape[-1]
+    if dim == 2:
+        t = (np.arange(n_dirs) + 0.5) * (2 * np.pi / n_dirs)
+        w = np.stack([np.cos(t), np.sin(t)], axis=-1)
+        scale = np.sqrt(np.pi / 2)
+    elif dim == 3:
+        m = max(n_dirs**2 // 16, 64)
+        i = np.arange(m) + 0.5
+        zc = 1 - 2 * i / m
+        phi = np.pi * (1 + 5**0.5) * i
+        rc = np.sqrt(1 - zc**2)
+        w = np.stack([rc * np.cos(phi), rc * np.sin(phi), zc], axis=-1)
+        scale = 2 * np.sqrt(2 / np.pi)
+    else:
+        raise ValueError(f"covariance must be 2 x 2 or 3 x 3; got {c.shape}")
+    quad = np.einsum("di,...ij,dj->...d", w, c, w)
+    return scale * np.mean(np.sqrt(np.clip(quad, 0.0, None)), axis=-1)
 
 
 # --------------------------------------------------------------------------------------------

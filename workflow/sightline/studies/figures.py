@@ -137,3 +137,9 @@ def mc3d_noise_sweep(
         text = f"mc3d_noise_sweep.figures.{sweep}"
         plots.noise_sweep(df, sweep, path, say(f"{text}.title"), say(f"{text}.axis"))
     return list(paths)
+
+
+def efficiency(df: pl.DataFrame, path: str | Path) -> list[str | Path]:
+    """RMSE / bound of the unweighted and weighted estimators against the angle."""
+    plots.efficiency_plot(df, path)
+    return [path]

@@ -13,7 +13,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
-from sightline.studies.common import PARALLEL_SIN_TOL
+from sightline.studies.common import PARALLEL_SIN_TOL, Pairs2D
 
 #: Output columns of the kernels for D = 2 / 3 (axis statistics first).
 _AXIS = (
@@ -139,16 +139,73 @@ def _reduce(err: NDArray, n: int, dim: int, out: NDArray) -> None:
     out[t + 8] = n
 
 
+@nb.njit(cache=True)
+def _stats_matrix(n_cfg: int, dim: int) -> NDArray:
+    """Uninitialised output (n_cfg, len(stat_names(dim))) of a kernel."""
+    return np.empty((n_cfg, len(_AXIS) * dim + len(_TAIL)))
+
+
+@nb.njit(cache=True)
+def _store(err: NDArray, m: int, n_behind: int, n_par: int, dim: int, row: NDArray) -> None:
+    """One configuration's statistics of its m kept solutions and its exclusion counts."""
+    _reduce(err, m, dim, row)
+    row[-2] = n_behind
+    row[-1] = n_par
+
+
+@nb.njit(cache=True)
+def _plus_noise(
+    s: float, c: float, row: int, i: int, sin_tab: NDArray, cos_tab: NDArray
+) -> tuple[float, float]:
+    """``sin`` and ``cos`` of an angle (given as ``s``, ``c``) plus its i-th noise draw.
+
+    The noise's sine and cosine are ``sin_tab[row, i]`` and ``cos_tab[row, i]``.
+    """
+    return s * cos_tab[row, i] + c * sin_tab[row, i], c * cos_tab[row, i] - s * sin_tab[row, i]
+
+
+@nb.njit(cache=True)
+def _pair2d_one(
+    pa: NDArray, pb: NDArray, sp: float, rows: NDArray, tabs: tuple, z: NDArray, target: NDArray
+) -> tuple[NDArray, int, int, int]:
+    """Errors of one 2-D configuration's draws (see :func:`pair2d_stats`).
+
+    Returns the error buffer (N, 2) whose first ``m`` rows are the kept solutions, ``m`` and
+    the counts of solutions behind an observer and of parallel lines.
+    """
+    sin_tab, cos_tab = tabs
+    err = np.empty((z.shape[0], 2))
+    sa, ca = np.sin(pa[2]), np.cos(pa[2])
+    sb, cb = np.sin(pb[2]), np.cos(pb[2])
+    m = 0
+    n_behind = 0
+    n_par = 0
+    for i in range(z.shape[0]):
+        ax = pa[0] + sp * z[i, 0]
+        ay = pa[1] + sp * z[i, 1]
+        bx = pb[0] + sp * z[i, 3]
+        by = pb[1] + sp * z[i, 4]
+        uax, uay = _plus_noise(sa, ca, rows[0], i, sin_tab, cos_tab)
+        ubx, uby = _plus_noise(sb, cb, rows[1], i, sin_tab, cos_tab)
+        cross = uax * uby - uay * ubx
+        if abs(cross) < PARALLEL_SIN_TOL:
+            n_par += 1
+            continue
+        dx, dy = bx - ax, by - ay
+        ra = (dx * uby - dy * ubx) / cross
+        rb = (dx * uay - dy * uax) / cross
+        if ra < 0 or rb < 0:
+            n_behind += 1
+            continue
+        err[m, 0] = ax + ra * uax - target[0]
+        err[m, 1] = ay + ra * uay - target[1]
+        m += 1
+    return err, m, n_behind, n_par
+
+
 @nb.njit(parallel=True, cache=True)
 def pair2d_stats(
-    pose_a: NDArray,
-    pose_b: NDArray,
-    sig_pos: NDArray,
-    trig_idx: NDArray,
-    sin_tab: NDArray,
-    cos_tab: NDArray,
-    z: NDArray,
-    target: NDArray,
+    pose_a: NDArray, pose_b: NDArray, sig_pos: NDArray, trig: tuple, z: NDArray, target: NDArray
 ) -> NDArray:
     """Statistics of C two-observer 2-D configurations.
 
@@ -158,9 +215,9 @@ def pair2d_stats(
         ``x_m, y_m, heading_rad`` (clockwise from +y).
     sig_pos : (C,)
         Position noise per axis, m (both observers).
-    trig_idx : (C, 2) int
-        Rows of ``sin_tab`` / ``cos_tab`` holding ``sin/cos(sigma_h * z_heading)`` for A and B.
-    sin_tab, cos_tab : (T, N)
+    trig : (trig_idx (C, 2) int, sin_tab (T, N), cos_tab (T, N))
+        :func:`trig_tables`: the rows of ``sin_tab`` / ``cos_tab`` holding
+        ``sin/cos(sigma_h * z_heading)`` for A and B.
     z : (N, 6)
         Standard-normal draws (A x, y, heading, B x, y, heading).
     target : (2,)
@@ -169,44 +226,65 @@ def pair2d_stats(
     -------
     (C, len(stat_names(2))) float64
     """
-    n_cfg = pose_a.shape[0]
-    n = z.shape[0]
-    out = np.empty((n_cfg, len(_AXIS) * 2 + len(_TAIL)))
-    for k in nb.prange(n_cfg):
-        err = np.empty((n, 2))
-        sa, ca = np.sin(pose_a[k, 2]), np.cos(pose_a[k, 2])
-        sb, cb = np.sin(pose_b[k, 2]), np.cos(pose_b[k, 2])
-        ta, tb = trig_idx[k, 0], trig_idx[k, 1]
-        sp = sig_pos[k]
-        m = 0
-        n_behind = 0
-        n_par = 0
-        for i in range(n):
-            ax = pose_a[k, 0] + sp * z[i, 0]
-            ay = pose_a[k, 1] + sp * z[i, 1]
-            bx = pose_b[k, 0] + sp * z[i, 3]
-            by = pose_b[k, 1] + sp * z[i, 4]
-            uax = sa * cos_tab[ta, i] + ca * sin_tab[ta, i]
-            uay = ca * cos_tab[ta, i] - sa * sin_tab[ta, i]
-            ubx = sb * cos_tab[tb, i] + cb * sin_tab[tb, i]
-            uby = cb * cos_tab[tb, i] - sb * sin_tab[tb, i]
-            cross = uax * uby - uay * ubx
-            if abs(cross) < PARALLEL_SIN_TOL:
-                n_par += 1
-                continue
-            dx, dy = bx - ax, by - ay
-            ra = (dx * uby - dy * ubx) / cross
-            rb = (dx * uay - dy * uax) / cross
-            if ra < 0 or rb < 0:
-                n_behind += 1
-                continue
-            err[m, 0] = ax + ra * uax - target[0]
-            err[m, 1] = ay + ra * uay - target[1]
-            m += 1
-        _reduce(err, m, 2, out[k])
-        out[k, -2] = n_behind
-        out[k, -1] = n_par
+    trig_idx, sin_tab, cos_tab = trig
+    out = _stats_matrix(pose_a.shape[0], 2)
+    for k in nb.prange(pose_a.shape[0]):
+        err, m, n_behind, n_par = _pair2d_one(
+            pose_a[k], pose_b[k], sig_pos[k], trig_idx[k], (sin_tab, cos_tab), z, target
+        )
+        _store(err, m, n_behind, n_par, 2, out[k])
     return out
+
+
+@nb.njit(cache=True)
+def _pair3d_one(
+    pa: NDArray, pb: NDArray, sig: tuple, rows: NDArray, tabs: tuple, z: NDArray, truth: NDArray
+) -> tuple[NDArray, int, int, int]:
+    """Errors of one 3-D configuration's draws (see :func:`pair3d_stats`); as :func:`_pair2d_one`.
+
+    ``sig`` holds the position noise (3,) of A and of B, m.
+    """
+    sin_tab, cos_tab = tabs
+    spos_a, spos_b = sig
+    err = np.empty((z.shape[0], 3))
+    sya, cya = np.sin(pa[3]), np.cos(pa[3])
+    spa, cpa = np.sin(pa[4]), np.cos(pa[4])
+    syb, cyb = np.sin(pb[3]), np.cos(pb[3])
+    spb, cpb = np.sin(pb[4]), np.cos(pb[4])
+    m = 0
+    n_behind = 0
+    n_par = 0
+    for i in range(z.shape[0]):
+        a0 = pa[0] + spos_a[0] * z[i, 0]
+        a1 = pa[1] + spos_a[1] * z[i, 1]
+        a2 = pa[2] + spos_a[2] * z[i, 2]
+        b0 = pb[0] + spos_b[0] * z[i, 5]
+        b1 = pb[1] + spos_b[1] * z[i, 6]
+        b2 = pb[2] + spos_b[2] * z[i, 7]
+        s_ya, c_ya = _plus_noise(sya, cya, rows[0], i, sin_tab, cos_tab)
+        s_pa, c_pa = _plus_noise(spa, cpa, rows[1], i, sin_tab, cos_tab)
+        s_yb, c_yb = _plus_noise(syb, cyb, rows[2], i, sin_tab, cos_tab)
+        s_pb, c_pb = _plus_noise(spb, cpb, rows[3], i, sin_tab, cos_tab)
+        ua0, ua1, ua2 = c_pa * s_ya, c_pa * c_ya, s_pa
+        ub0, ub1, ub2 = c_pb * s_yb, c_pb * c_yb, s_pb
+        w0, w1, w2 = a0 - b0, a1 - b1, a2 - b2
+        bb = ua0 * ub0 + ua1 * ub1 + ua2 * ub2
+        d = ua0 * w0 + ua1 * w1 + ua2 * w2
+        e = ub0 * w0 + ub1 * w1 + ub2 * w2
+        den = 1.0 - bb * bb
+        if den < PARALLEL_SIN_TOL * PARALLEL_SIN_TOL:
+            n_par += 1
+            continue
+        s = (bb * e - d) / den
+        t = (e - bb * d) / den
+        if s < 0 or t < 0:
+            n_behind += 1
+            continue
+        err[m, 0] = 0.5 * ((a0 + s * ua0) + (b0 + t * ub0)) - truth[0]
+        err[m, 1] = 0.5 * ((a1 + s * ua1) + (b1 + t * ub1)) - truth[1]
+        err[m, 2] = 0.5 * ((a2 + s * ua2) + (b2 + t * ub2)) - truth[2]
+        m += 1
+    return err, m, n_behind, n_par
 
 
 @nb.njit(parallel=True, cache=True)
@@ -215,9 +293,7 @@ def pair3d_stats(
     pose_b: NDArray,
     sig_pos_a: NDArray,
     sig_pos_b: NDArray,
-    trig_idx: NDArray,
-    sin_tab: NDArray,
-    cos_tab: NDArray,
+    trig: tuple,
     z: NDArray,
     truth: NDArray,
 ) -> NDArray:
@@ -229,67 +305,26 @@ def pair3d_stats(
         ``x_m, y_m, z_m, yaw_rad, pitch_rad``.
     sig_pos_a, sig_pos_b : (C, 3)
         Position noise per axis, m.
-    trig_idx : (C, 4) int
-        Rows of the tables for A's yaw, A's pitch, B's yaw, B's pitch noise.
-    sin_tab, cos_tab : (T, N)
+    trig : (trig_idx (C, 4) int, sin_tab, cos_tab)
+        :func:`trig_tables` of A's yaw, A's pitch, B's yaw and B's pitch noise.
     z : (N, 10)
         Standard-normal draws (A x, y, z, yaw, pitch, then B).
     truth : (C, 3)
+        Point each configuration's errors are taken from, m.
 
     Returns
     -------
-    (C, len(stat_names(3))) float64
+    ndarray (C, len(stat_names(3)))
     """
-    n_cfg = pose_a.shape[0]
-    n = z.shape[0]
-    out = np.empty((n_cfg, len(_AXIS) * 3 + len(_TAIL)))
-    for k in nb.prange(n_cfg):
-        err = np.empty((n, 3))
-        sya, cya = np.sin(pose_a[k, 3]), np.cos(pose_a[k, 3])
-        spa, cpa = np.sin(pose_a[k, 4]), np.cos(pose_a[k, 4])
-        syb, cyb = np.sin(pose_b[k, 3]), np.cos(pose_b[k, 3])
-        spb, cpb = np.sin(pose_b[k, 4]), np.cos(pose_b[k, 4])
-        t0, t1, t2, t3 = trig_idx[k, 0], trig_idx[k, 1], trig_idx[k, 2], trig_idx[k, 3]
-        m = 0
-        n_behind = 0
-        n_par = 0
-        for i in range(n):
-            a0 = pose_a[k, 0] + sig_pos_a[k, 0] * z[i, 0]
-            a1 = pose_a[k, 1] + sig_pos_a[k, 1] * z[i, 1]
-            a2 = pose_a[k, 2] + sig_pos_a[k, 2] * z[i, 2]
-            b0 = pose_b[k, 0] + sig_pos_b[k, 0] * z[i, 5]
-            b1 = pose_b[k, 1] + sig_pos_b[k, 1] * z[i, 6]
-            b2 = pose_b[k, 2] + sig_pos_b[k, 2] * z[i, 7]
-            s_ya = sya * cos_tab[t0, i] + cya * sin_tab[t0, i]
-            c_ya = cya * cos_tab[t0, i] - sya * sin_tab[t0, i]
-            s_pa = spa * cos_tab[t1, i] + cpa * sin_tab[t1, i]
-            c_pa = cpa * cos_tab[t1, i] - spa * sin_tab[t1, i]
-            s_yb = syb * cos_tab[t2, i] + cyb * sin_tab[t2, i]
-            c_yb = cyb * cos_tab[t2, i] - syb * sin_tab[t2, i]
-            s_pb = spb * cos_tab[t3, i] + cpb * sin_tab[t3, i]
-            c_pb = cpb * cos_tab[t3, i] - spb * sin_tab[t3, i]
-            ua0, ua1, ua2 = c_pa * s_ya, c_pa * c_ya, s_pa
-            ub0, ub1, ub2 = c_pb * s_yb, c_pb * c_yb, s_pb
-            w0, w1, w2 = a0 - b0, a1 - b1, a2 - b2
-            bb = ua0 * ub0 + ua1 * ub1 + ua2 * ub2
-            d = ua0 * w0 + ua1 * w1 + ua2 * w2
-            e = ub0 * w0 + ub1 * w1 + ub2 * w2
-            den = 1.0 - bb * bb
-            if den < PARALLEL_SIN_TOL * PARALLEL_SIN_TOL:
-                n_par += 1
-                continue
-            s = (bb * e - d) / den
-            t = (e - bb * d) / den
-            if s < 0 or t < 0:
-                n_behind += 1
-                continue
-            err[m, 0] = 0.5 * ((a0 + s * ua0) + (b0 + t * ub0)) - truth[k, 0]
-            err[m, 1] = 0.5 * ((a1 + s * ua1) + (b1 + t * ub1)) - truth[k, 1]
-            err[m, 2] = 0.5 * ((a2 + s * ua2) + (b2 + t * ub2)) - truth[k, 2]
-            m += 1
-        _reduce(err, m, 3, out[k])
-        out[k, -2] = n_behind
-        out[k, -1] = n_par
+    trig_idx, sin_tab, cos_tab = trig
+    out = _stats_matrix(pose_a.shape[0], 3)
+    for k in nb.prange(pose_a.shape[0]):
+        sig = (sig_pos_a[k], sig_pos_b[k])
+        tabs = (sin_tab, cos_tab)
+        err, m, n_behind, n_par = _pair3d_one(
+            pose_a[k], pose_b[k], sig, trig_idx[k], tabs, z, truth[k]
+        )
+        _store(err, m, n_behind, n_par, 3, out[k])
     return out
 
 
@@ -322,28 +357,17 @@ def trig_tables(
     return idx, np.sin(ang), np.cos(ang)
 
 
-def run_pair2d(
-    pa: NDArray,
-    ha_deg: NDArray,
-    pb: NDArray,
-    hb_deg: NDArray,
-    sigma_pos_m: NDArray,
-    sigma_heading_deg: NDArray,
-    z: NDArray,
-    target: NDArray,
-) -> dict[str, NDArray]:
+def run_pair2d(pairs: Pairs2D, z: NDArray, target: NDArray) -> dict[str, NDArray]:
     """Kernel statistics of 2-D configurations (same arguments as ``mc2d.simulate_pair_2d``)."""
+    pa, ha_deg, pb, hb_deg, sigma_pos_m, sigma_heading_deg = pairs
     pose_a = np.column_stack([pa, np.radians(ha_deg)])
     pose_b = np.column_stack([pb, np.radians(hb_deg)])
     sh = np.column_stack([sigma_heading_deg, sigma_heading_deg]).astype(float)
-    idx, st, ct = trig_tables(sh, np.array([2, 5]), z)
     out = pair2d_stats(
         np.ascontiguousarray(pose_a, dtype=float),
         np.ascontiguousarray(pose_b, dtype=float),
         np.ascontiguousarray(sigma_pos_m, dtype=float),
-        idx,
-        st,
-        ct,
+        trig_tables(sh, np.array([2, 5]), z),
         np.ascontiguousarray(z),
         np.asarray(target, float),
     )
@@ -359,15 +383,12 @@ def run_pair3d(
     pa[:, 3:5] = np.radians(pa[:, 3:5])
     pb[:, 3:5] = np.radians(pb[:, 3:5])
     sig_ang = np.column_stack([sig_a[:, 3], sig_a[:, 4], sig_b[:, 3], sig_b[:, 4]]).astype(float)
-    idx, st, ct = trig_tables(sig_ang, np.array([3, 4, 8, 9]), z)
     out = pair3d_stats(
         pa,
         pb,
         np.ascontiguousarray(sig_a[:, 0:3], dtype=float),
         np.ascontiguousarray(sig_b[:, 0:3], dtype=float),
-        idx,
-        st,
-        ct,
+        trig_tables(sig_ang, np.array([3, 4, 8, 9]), z),
         np.ascontiguousarray(z),
         np.ascontiguousarray(truth, dtype=float),
     )

@@ -17,6 +17,8 @@ import polars as pl
 from numpy.typing import NDArray
 
 from sightline.studies.common import (
+    Pairs2D,
+    gaussian_mean_norm,
     grid,
     intersect_two_2d,
     ks_normal,
@@ -29,32 +31,22 @@ from sightline.studies.common import (
     unit_2d,
 )
 from sightline.studies.kernels import run_pair2d
-from sightline.uncertainty import crlb_bearing_2d, gaussian_mean_norm, intersection_2d_covariance
+from sightline.uncertainty import crlb_bearing_2d, intersection_2d_covariance
 
 #: Variants of the angle sweep (Figures 5-19, 5-20, 5-21).
 VARIANTS_2D = ("both", "position_only", "orientation_only")
 
 
 def simulate_pair_2d(
-    pa: NDArray,
-    ha_deg: NDArray,
-    pb: NDArray,
-    hb_deg: NDArray,
-    sigma_pos_m: NDArray,
-    sigma_heading_deg: NDArray,
-    z: NDArray,
-    target: NDArray,
+    pairs: Pairs2D, z: NDArray, target: NDArray
 ) -> tuple[NDArray, NDArray, NDArray]:
     """Intersection errors of noisy two-observer draws, vectorised over configurations.
 
     Parameters
     ----------
-    pa, pb : ndarray, shape (C, 2)
-        True observer positions, m.
-    ha_deg, hb_deg : ndarray, shape (C,)
-        True headings, deg clockwise from +y.
-    sigma_pos_m, sigma_heading_deg : ndarray, shape (C,)
-        Noise standard deviations (same for both observers).
+    pairs : Pairs2D
+        C configurations: true positions (C, 2) and headings (C,) of A and B, the noise
+        standard deviations (C,).
     z : ndarray, shape (N, 6)
         Standard-normal draws: A's x, y, heading, B's x, y, heading.
     target : ndarray, shape (2,)
@@ -65,6 +57,7 @@ def simulate_pair_2d(
     err (C, N, 2), n_behind (C,), n_parallel (C,)
         Error of each solution (NaN where excluded) and the exclusion counts.
     """
+    pa, ha_deg, pb, hb_deg, sigma_pos_m, sigma_heading_deg = pairs
     sp = sigma_pos_m[:, None, None]
     qa = pa[:, None, :] + sp * z[None, :, 0:2]
     qb = pb[:, None, :] + sp * z[None, :, 3:5]
@@ -151,16 +144,15 @@ def mc2d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
     for name, pb_list, hb, sh in variants:
         pb = np.asarray(pb_list, float)
         ha = float(params["heading_a_deg"])
-        err, n_behind, n_par = simulate_pair_2d(
+        one = Pairs2D(
             pa[None],
             np.array([ha]),
             pb[None],
             np.array([float(hb)]),
             np.array([sp]),
             np.array([float(sh)]),
-            z,
-            target,
         )
+        err, n_behind, n_par = simulate_pair_2d(one, z, target)
         e = err[0]
         st = {k: float(v[0]) if np.ndim(v) else float(v) for k, v in radial_stats(err).items()}
         radial = np.linalg.norm(e, axis=-1)
@@ -225,9 +217,8 @@ def mc2d_distance(params: Mapping[str, Any]) -> tuple[pl.DataFrame, pl.DataFrame
     for d in distances:
         pa = np.tile([target[0] - d, target[1]], (n_runs, 1))
         pb = np.tile(pb0, (n_runs, 1))
-        err, n_behind, n_par = simulate_pair_2d(
-            pa, np.full(n_runs, ha), pb, np.full(n_runs, hb), sp, sh, z, target
-        )
+        configs = Pairs2D(pa, np.full(n_runs, ha), pb, np.full(n_runs, hb), sp, sh)
+        err, n_behind, n_par = simulate_pair_2d(configs, z, target)
         st = radial_stats(err)
         crlb = _crlb_cols(target, pa, pb, sp, sh)
         for r in range(n_runs):
@@ -329,7 +320,7 @@ def angle_sweep_2d(params: Mapping[str, Any]) -> pl.DataFrame:
             "sigma_position_m": sp,
             "sigma_heading_deg": sh,
             "n_total": np.full(n_cfg, z.shape[0]),
-            **run_pair2d(pa, ha, pb, hb, sp, sh, z, target),
+            **run_pair2d(Pairs2D(pa, ha, pb, hb, sp, sh), z, target),
             **_predicted_cols(pa, ha, pb, hb, sp, sh),
             **_crlb_cols(target, pa, pb, sp, sh),
         }

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 
 from sightline.studies.common import (
     closest_points_two_3d,
+    gaussian_mean_norm,
     grid,
     noisy_sincos,
     standard_draws,
@@ -28,7 +29,6 @@ from sightline.studies.kernels import run_pair3d
 from sightline.uncertainty import (
     cov_from_sigmas,
     crlb_bearing_3d,
-    gaussian_mean_norm,
     ls_covariance_3d,
 )
 

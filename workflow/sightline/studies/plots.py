@@ -266,24 +266,16 @@ def efficiency_plot(df: pl.DataFrame, path: str | Path) -> Path:
     layouts = sorted(set(df["layout"].to_list()))
     for lay, col in zip(layouts, _colors(len(layouts)), strict=True):
         d = df.filter(pl.col("layout") == lay).sort("angle_deg")
-        ax.plot(
-            d["angle_deg"],
-            d["ratio_unweighted"],
-            ":",
-            marker="o",
-            ms=3,
-            color=col,
-            label=f"{lay} unweighted",
-        )
-        ax.plot(
-            d["angle_deg"],
-            d["ratio_weighted"],
-            "-",
-            marker="s",
-            ms=3,
-            color=col,
-            label=f"{lay} weighted",
-        )
+        for kind, style, marker in (("unweighted", ":", "o"), ("weighted", "-", "s")):
+            ax.plot(
+                d["angle_deg"],
+                d[f"ratio_{kind}"],
+                style,
+                marker=marker,
+                ms=3,
+                color=col,
+                label=f"{lay} {kind}",
+            )
     ax.axhline(1.0, color="k", lw=0.8)
     ax.axhline(1.03, color="r", lw=0.8, ls="--", label="bound + 3 %")
     ax.set_xlabel("angle between observers A and B, deg")

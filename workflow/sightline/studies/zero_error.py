@@ -39,6 +39,21 @@ _PRINTED = {
     "maxItems": 3,
 }
 
+
+def _records(required: list[str], properties: dict[str, Any]) -> dict[str, Any]:
+    """Schema of a non-empty list of records with these (and only these) properties."""
+    return {
+        "type": "array",
+        "minItems": 1,
+        "items": {
+            "type": "object",
+            "additionalProperties": False,
+            "required": required,
+            "properties": properties,
+        },
+    }
+
+
 #: JSON schema of ``data/zero_error_scenarios.yaml``.
 SCENARIOS_SCHEMA: dict[str, Any] = {
     "type": "object",
@@ -50,79 +65,55 @@ SCENARIOS_SCHEMA: dict[str, Any] = {
             "properties": {
                 "target_m": _XY,
                 "reported_max_error_m": {"type": "number", "minimum": 0},
-                "scenarios": {
-                    "type": "array",
-                    "minItems": 1,
-                    "items": {
-                        "type": "object",
-                        "additionalProperties": False,
-                        "required": [
-                            "id",
-                            "a_m",
-                            "b_m",
-                            "theta_a_printed_deg",
-                            "theta_b_printed_deg",
-                        ],
-                        "properties": {
-                            "id": {"type": "integer"},
-                            "a_m": _XY,
-                            "b_m": _XY,
-                            "theta_a_printed_deg": {"type": "number"},
-                            "theta_b_printed_deg": {"type": "number"},
-                            "note": {"type": "string"},
-                        },
+                "scenarios": _records(
+                    ["id", "a_m", "b_m", "theta_a_printed_deg", "theta_b_printed_deg"],
+                    {
+                        "id": {"type": "integer"},
+                        "a_m": _XY,
+                        "b_m": _XY,
+                        "theta_a_printed_deg": {"type": "number"},
+                        "theta_b_printed_deg": {"type": "number"},
+                        "note": {"type": "string"},
                     },
-                },
+                ),
             },
         },
         "three_d": {
             "type": "object",
             "required": ["groups", "scenarios"],
             "properties": {
-                "groups": {
-                    "type": "array",
-                    "minItems": 1,
-                    "items": {
-                        "type": "object",
-                        "additionalProperties": False,
-                        "required": ["id", "title", "scenarios"],
-                        "properties": {
-                            "id": {"type": "string", "pattern": r"^[A-Za-z0-9_-]+$"},
-                            "title": {"type": "string"},
-                            "scenarios": {"type": "array", "items": {"type": "integer"}},
-                        },
+                "groups": _records(
+                    ["id", "title", "scenarios"],
+                    {
+                        "id": {"type": "string", "pattern": r"^[A-Za-z0-9_-]+$"},
+                        "title": {"type": "string"},
+                        "scenarios": {"type": "array", "items": {"type": "integer"}},
                     },
-                },
-                "scenarios": {
-                    "type": "array",
-                    "minItems": 1,
-                    "items": {
-                        "type": "object",
-                        "additionalProperties": False,
-                        "required": [
-                            "id",
-                            "a_m",
-                            "yaw_a_deg",
-                            "pitch_a_deg",
-                            "b_m",
-                            "yaw_b_deg",
-                            "pitch_b_deg",
-                            "matlab_printed",
-                        ],
-                        "properties": {
-                            "id": {"type": "integer"},
-                            "a_m": _XYZ,
-                            "yaw_a_deg": {"type": "number"},
-                            "pitch_a_deg": {"type": "number", "minimum": -90, "maximum": 90},
-                            "b_m": _XYZ,
-                            "yaw_b_deg": {"type": "number"},
-                            "pitch_b_deg": {"type": "number", "minimum": -90, "maximum": 90},
-                            "matlab_printed": _PRINTED,
-                            "printed_in": {"type": "string"},
-                            "note": {"type": "string"},
-                        },
+                ),
+                "scenarios": _records(
+                    [
+                        "id",
+                        "a_m",
+                        "yaw_a_deg",
+                        "pitch_a_deg",
+                        "b_m",
+                        "yaw_b_deg",
+                        "pitch_b_deg",
+                        "matlab_printed",
+                    ],
+                    {
+                        "id": {"type": "integer"},
+                        "a_m": _XYZ,
+                        "yaw_a_deg": {"type": "number"},
+                        "pitch_a_deg": {"type": "number", "minimum": -90, "maximum": 90},
+                        "b_m": _XYZ,
+                        "yaw_b_deg": {"type": "number"},
+                        "pitch_b_deg": {"type": "number", "minimum": -90, "maximum": 90},
+                        "matlab_printed": _PRINTED,
+                        "printed_in": {"type": "string"},
+                        "note": {"type": "string"},
                     },
-                },
+                ),
             },
         },
     },

@@ -11,12 +11,25 @@ from __future__ import annotations
 import polars as pl
 
 from sightline.adapters.common import param, stage_log
-from sightline.adapters.studies.writing import named, write_frame, write_study_page
+from sightline.adapters.studies.writing import (
+    SingleFrameStudy,
+    named,
+    run_single,
+    write_frame,
+    write_study_page,
+)
 from sightline.studies import efficiency as eff
-from sightline.studies import figures, mc2d, mc3d, pages, plots
+from sightline.studies import figures, mc2d, mc3d, pages
 
 #: Figure roles of ``covariance_mapping`` -> output names.
 COVARIANCE_FIGURES = {"predicted": "fig_predicted", "diff": "fig_diff", "three_d": "fig_3d"}
+
+EFFICIENCY = SingleFrameStudy(
+    "efficiency",
+    eff.efficiency,
+    lambda df, p, out: figures.efficiency(df, out.fig),
+    pages.efficiency,
+)
 
 
 def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
@@ -36,14 +49,4 @@ def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
 
 def run_efficiency(input, output, params, log) -> None:  # noqa: A002
     """Beyond the report: weighted vs unweighted least squares against the bound."""
-    p = dict(param(params, "study"))
-    with stage_log(log, "efficiency") as logger:
-        df = eff.efficiency(p)
-        write_frame(df, output.parquet, output.csv, "efficiency", p, input)
-        plots.efficiency_plot(df, output.fig)
-        write_study_page(output.html, pages.efficiency(df, p), [output.fig])
-        logger.info(
-            "efficiency: %d configurations, %d meet the bound",
-            df.height,
-            int(df["meets_bound"].sum()),
-        )
+    run_single(EFFICIENCY, input, output, params, log)

@@ -1,15 +1,18 @@
-"""Adapters of the 2-D Monte Carlo rules (report Sections 5.1.1-5.1.3).
-
-Each ``run_*`` takes Snakemake's ``(input, output, params, log)`` (outputs by name, see
-``workflow/rules/studies.smk``): run the engine of :mod:`sightline.studies.mc2d` with the
-rule's ``study`` parameters, write the Parquet twin with provenance and the CSV, draw the
-study's figures and write its page under ``reports/simulations/``.
+"""Adapters of the 2-D Monte Carlo rules: the static scenario (report Section 5.1.1), the
+varying distance (5.1.2) and the distance x angle sweep (5.1.3), engines in
+:mod:`sightline.studies.mc2d`.
 """
 
 from __future__ import annotations
 
 from sightline.adapters.common import param, stage_log
-from sightline.adapters.studies.writing import named, write_frame, write_study_page
+from sightline.adapters.studies.writing import (
+    SingleFrameStudy,
+    named,
+    run_single,
+    write_frame,
+    write_study_page,
+)
 from sightline.studies import figures, mc2d, pages
 
 #: Output names of the figures of ``mc2d_static`` (the figure roles).
@@ -35,6 +38,20 @@ ANGLE_SWEEP_FIGURES = {
     "orientation_only": "fig_orientation",
     "compare": "fig_compare",
 }
+
+
+ANGLE_SWEEP_2D = SingleFrameStudy(
+    "angle_sweep_2d",
+    mc2d.angle_sweep_2d,
+    lambda df, p, out: figures.variant_sweeps(
+        "angle_sweep_2d",
+        df,
+        "distance_m",
+        ("orientation_only", "position_only"),
+        named(out, ANGLE_SWEEP_FIGURES),
+    ),
+    lambda df, p: pages.angle_sweep_2d(df),
+)
 
 
 def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
@@ -64,18 +81,4 @@ def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
 
 def run_angle_sweep_2d(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.3: ``angle_sweep_2d`` and Figures 5-19..5-22."""
-    p = dict(param(params, "study"))
-    with stage_log(log, "angle_sweep_2d") as logger:
-        df = mc2d.angle_sweep_2d(p)
-        write_frame(df, output.parquet, output.csv, "angle_sweep_2d", p, input)
-        images = figures.variant_sweeps(
-            "angle_sweep_2d",
-            df,
-            "distance_m",
-            ("orientation_only", "position_only"),
-            named(output, ANGLE_SWEEP_FIGURES),
-        )
-        write_study_page(output.html, pages.angle_sweep_2d(df), images)
-        logger.info(
-            "angle_sweep_2d: %d rows, %d excluded draws", df.height, int(df["n_excluded"].sum())
-        )
+    run_single(ANGLE_SWEEP_2D, input, output, params, log)

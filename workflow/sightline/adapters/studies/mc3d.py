@@ -1,9 +1,6 @@
-"""Adapters of the 3-D Monte Carlo rules (report Sections 5.2.1-5.2.3).
-
-Each ``run_*`` takes Snakemake's ``(input, output, params, log)`` (outputs by name, see
-``workflow/rules/studies.smk``): run the engine of :mod:`sightline.studies.mc3d` with the
-rule's ``study`` parameters, write the Parquet twin with provenance and the CSV, draw the
-study's figures and write its page under ``reports/simulations/``.
+"""Adapters of the 3-D Monte Carlo rules: the static scenarios with the report's RMS values
+beside ours (report Section 5.2.1), the noise-input sweeps (5.2.2) and the moving observers
+(5.2.3), engines in :mod:`sightline.studies.mc3d`.
 """
 
 from __future__ import annotations
@@ -13,7 +10,13 @@ from pathlib import Path
 import yaml
 
 from sightline.adapters.common import param, stage_log
-from sightline.adapters.studies.writing import inputs_of, named, write_frame, write_study_page
+from sightline.adapters.studies.writing import (
+    SingleFrameStudy,
+    inputs_of,
+    named,
+    run_single,
+    write_study_page,
+)
 from sightline.errors import ConfigError
 from sightline.provenance import write_parquet
 from sightline.report.tables import write_csv
@@ -26,6 +29,21 @@ MOVING_FIGURES = {
     "orientation_only": "fig_orientation",
     "compare": "fig_bounds",
 }
+
+NOISE_SWEEP = SingleFrameStudy(
+    "mc3d_noise_sweep",
+    mc3d.mc3d_noise_sweep,
+    lambda df, p, out: figures.mc3d_noise_sweep(df, p["sweeps"], list(out.figs)),
+    lambda df, p: pages.mc3d_noise_sweep(df),
+)
+MOVING = SingleFrameStudy(
+    "mc3d_moving",
+    mc3d.mc3d_moving,
+    lambda df, p, out: figures.variant_sweeps(
+        "mc3d_moving", df, "radius_m", ("both", "location_only"), named(out, MOVING_FIGURES)
+    ),
+    pages.mc3d_moving,
+)
 
 
 def read_paper_rms(paper_file: str) -> dict[str, list[float]]:
@@ -62,23 +80,9 @@ def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
 
 def run_mc3d_noise_sweep(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.2: the four noise sweeps with the per-axis bound."""
-    p = dict(param(params, "study"))
-    with stage_log(log, "mc3d_noise_sweep") as logger:
-        df = mc3d.mc3d_noise_sweep(p)
-        write_frame(df, output.parquet, output.csv, "mc3d_noise_sweep", p, input)
-        images = figures.mc3d_noise_sweep(df, p["sweeps"], list(output.figs))
-        write_study_page(output.html, pages.mc3d_noise_sweep(df), images)
-        logger.info("mc3d_noise_sweep: %d rows", df.height)
+    run_single(NOISE_SWEEP, input, output, params, log)
 
 
 def run_mc3d_moving(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.3: moving observers (Figures 5-59..5-62)."""
-    p = dict(param(params, "study"))
-    with stage_log(log, "mc3d_moving") as logger:
-        df = mc3d.mc3d_moving(p)
-        write_frame(df, output.parquet, output.csv, "mc3d_moving", p, input)
-        images = figures.variant_sweeps(
-            "mc3d_moving", df, "radius_m", ("both", "location_only"), named(output, MOVING_FIGURES)
-        )
-        write_study_page(output.html, pages.mc3d_moving(df, p), images)
-        logger.info("mc3d_moving: %d rows", df.height)
+    run_single(MOVING, input, output, params, log)

@@ -1,15 +1,16 @@
-"""Writers shared by the studies adapters: the Parquet + CSV twins and the HTML page."""
+"""Writers shared by the studies adapters (the Parquet + CSV twins, the HTML page) and the
+runner of the studies whose engine returns one frame."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import polars as pl
 from great_tables import GT
 
-from sightline.adapters.common import param, relpath
+from sightline.adapters.common import param, relpath, stage_log
 from sightline.provenance import write_parquet
 from sightline.report.tables import gt_table, write_csv, write_html_page
 from sightline.studies.pages import StudyPage
@@ -45,3 +46,27 @@ def write_study_page(html: str, page: StudyPage, images: Sequence[str | Path]) -
     """A study's page: its tables formatted to four decimals."""
     tables = [gt_table(df, caption, decimals=4) for df, caption in page.tables]
     write_page(html, page.title, tables, page.notes, images)
+
+
+class SingleFrameStudy(NamedTuple):
+    """A study whose engine returns one frame, and how its figures and page are made."""
+
+    stage: str
+    engine: Callable[[Mapping[str, Any]], pl.DataFrame]
+    #: ``(frame, params, rule output) -> figure files in page order``
+    figures: Callable[[pl.DataFrame, Mapping[str, Any], Any], Sequence[str | Path]]
+    #: ``(frame, params) -> page``
+    page: Callable[[pl.DataFrame, Mapping[str, Any]], StudyPage]
+
+
+def run_single(study: SingleFrameStudy, input_: Any, output: Any, params: Any, log: Any) -> None:
+    """The rule of ``study``: engine on the ``study`` parameters, the twins, figures, page."""
+    p = dict(param(params, "study"))
+    with stage_log(log, study.stage) as logger:
+        df = study.engine(p)
+        write_frame(df, output.parquet, output.csv, study.stage, p, input_)
+        images = study.figures(df, p, output)
+        write_study_page(output.html, study.page(df, p), images)
+        logger.info(
+            "%s: %d rows, %d excluded draws", study.stage, df.height, df["n_excluded"].sum()
+        )

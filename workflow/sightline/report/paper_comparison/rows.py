@@ -142,37 +142,39 @@ class Section:
         return wording(f"{text}.quantity", **values), wording(f"{text}.note", **values)
 
     def number(
-        self,
-        key: str,
-        paper: float | None,
-        value: float,
-        se: float | None = None,
-        tol: float = 0.0,
-        unit: str = "m",
-        source: str | None = None,
-        **values: Any,
+        self, key: str, *row: Any, unit: str = "m", source: str | None = None, **values: Any
     ) -> None:
-        """A numeric row worded by ``key`` (placeholders filled from ``values``)."""
+        """A numeric row worded by ``key`` (placeholders filled from ``values``).
+
+        ``row`` is ``paper, value[, se[, tol]]`` as :meth:`Rows.number` takes them.
+        """
         quantity, note = self._text(key, values)
         self.rows.number(
-            self.section, quantity, paper, value, se, tol, note, unit, source or self.source
+            self.section, quantity, *row, note=note, unit=unit, source=source or self.source
         )
 
     def finding(
         self,
         key: str,
-        value: float,
-        ok: bool,
-        tol: float | None,
+        *row: Any,
         unit: str = "",
         source: str | None = None,
         paper: float | None = None,
         **values: Any,
     ) -> None:
-        """A finding worded by ``key``; its note states the criterion ``ok`` stands for."""
+        """A finding worded by ``key``; its note states the criterion ``ok`` stands for.
+
+        ``row`` is ``value, ok, tol`` as :meth:`Rows.finding` takes them.
+        """
         quantity, note = self._text(key, values)
         self.rows.finding(
-            self.section, quantity, value, ok, tol, note, unit, source or self.source, paper
+            self.section,
+            quantity,
+            *row,
+            note=note,
+            unit=unit,
+            source=source or self.source,
+            paper=paper,
         )
 
     def linear(self, key: str, x: Any, y: Any, r2min: float) -> None:

@@ -83,26 +83,33 @@ def mc2d_distance_rows(
     """Section 5.1.2: the position-error bias, its share and the growth with distance."""
     s = r.section("5.1.2", "mc2d_distance", "simulations/mc2d_distance_bias.csv")
     f = paper["findings"]
-    _bias_without_orientation(s, runs, bias, f, tol["bias_tolerance_m"])
-    _bias_at_1deg(s, runs, bias, f, tol["fraction_tolerance"])
+    b0, b1 = (
+        bias.filter(pl.col("sigma_heading_deg") == sigma).sort("distance_m") for sigma in (0.0, 1.0)
+    )
+    if b0.height:
+        _bias_without_orientation(
+            s, runs, b0, f["position_bias_no_orientation_error_m"], tol["bias_tolerance_m"]
+        )
+    if b1.height:
+        _bias_at_1deg(s, runs, b1, f, tol["fraction_tolerance"])
     _bias_by_heading_sigma(s, bias)
     _growth_with_distance(s, runs)
 
 
 def _bias_without_orientation(
-    s: Section, runs: pl.DataFrame, bias: pl.DataFrame, f: Mapping, tol_m: float
+    s: Section, runs: pl.DataFrame, b0: pl.DataFrame, paper_m: float, tol_m: float
 ) -> None:
-    """The bias without orientation error ('around 5 m') and its constancy over distance."""
-    b0 = bias.filter(pl.col("sigma_heading_deg") == 0.0).sort("distance_m")
-    if not b0.height:
-        return
+    """The bias without orientation error ('around 5 m') and its constancy over distance.
+
+    ``b0`` holds the bias rows of heading sigma 0, by distance.
+    """
     rms_bias = float(
         runs.filter(pl.col("run") == b0["run_full"][0])["rms_m"].mean()
         - runs.filter(pl.col("run") == b0["run_no_position"][0])["rms_m"].mean()
     )
     s.number(
         "bias_no_orientation",
-        f["position_bias_no_orientation_error_m"],
+        paper_m,
         b0["bias_m"].mean(),
         float(b0["bias_se_m"].mean()),
         tol_m,
@@ -112,13 +119,12 @@ def _bias_without_orientation(
     s.finding("bias_constant", spread, spread <= tol_m, tol_m, unit="m")
 
 
-def _bias_at_1deg(
-    s: Section, runs: pl.DataFrame, bias: pl.DataFrame, f: Mapping, tol_fraction: float
-) -> None:
-    """The bias at heading sigma 1 deg at both ends of the sweep, and its share at two points."""
-    b1 = bias.filter(pl.col("sigma_heading_deg") == 1.0).sort("distance_m")
-    if not b1.height:
-        return
+def _bias_at_1deg(s: Section, runs: pl.DataFrame, b1: pl.DataFrame, f: Mapping, tol: float) -> None:
+    """The bias at heading sigma 1 deg at both ends of the sweep, and its share at two points.
+
+    ``b1`` holds the bias rows of heading sigma 1 deg, by distance; ``tol`` is the share's
+    tolerance (a fraction).
+    """
     first, last = b1.row(0, named=True), b1.row(b1.height - 1, named=True)
     start, end = f["position_bias_sigma_heading_1deg_m"]
     for row, pv, where in ((first, start, "start"), (last, end, "end")):
@@ -143,7 +149,7 @@ def _bias_at_1deg(
                 shares[key],
                 row["share"],
                 row["share_se"],
-                tol_fraction,
+                tol,
                 unit="fraction",
                 distance=dist,
             )
