@@ -6,7 +6,9 @@
 from sightline.adapters import studies as studies_adapter
 
 ZERO_ERROR_DIR = f"{REPORTS}/validation"
-ZERO_ERROR_GROUPS = studies_adapter.zero_error_groups(config["zero_error"]["scenarios_file"])
+ZERO_ERROR_GROUPS = studies_adapter.zero_error_groups(
+    config["zero_error"]["scenarios_file"]
+)
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"

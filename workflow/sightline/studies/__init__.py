@@ -8,7 +8,10 @@ seed. Within one study the same standard-normal draws are reused for every confi
 draws, and differences between configurations (biases, shares, optimum angles) are far less
 noisy than with independent draws.
 
-Modules: :mod:`.common` (kernels, statistics, intervals), :mod:`.mc2d` (Sections 5.1.1-5.1.4),
-:mod:`.mc3d` (Sections 5.2.1-5.2.3 and the 3-D covariance mapping), :mod:`.efficiency`
-(weighted least squares against the Cramer-Rao bound), :mod:`.plots` (figures).
+Modules: :mod:`.common` (closed-form estimators, statistics, intervals), :mod:`.kernels`
+(the compiled Monte Carlo kernels), :mod:`.mc2d` (Sections 5.1.1-5.1.4), :mod:`.mc3d`
+(Sections 5.2.1-5.2.3 and the 3-D covariance mapping), :mod:`.efficiency` (weighted least
+squares against the Cramer-Rao bound), :mod:`.zero_error` (the zero-error validation of
+Sections 4.2 and 4.3), :mod:`.plots` (one figure each), :mod:`.figures` (each study's figure
+set), :mod:`.pages` (what each study page shows); the pages' wording is in ``prose.yaml``.
 """
