@@ -24,6 +24,7 @@ from sightline.studies import figures, mc2d, mc3d, pages
 #: Figure roles of ``covariance_mapping`` -> output names.
 COVARIANCE_FIGURES = {"predicted": "fig_predicted", "diff": "fig_diff", "three_d": "fig_3d"}
 
+#: Engine, figures and page of the rule ``efficiency``.
 EFFICIENCY = SingleFrameStudy(
     "efficiency",
     eff.efficiency,

@@ -39,7 +39,7 @@ ANGLE_SWEEP_FIGURES = {
     "compare": "fig_compare",
 }
 
-
+#: Engine, figures and page of the rule ``angle_sweep_2d``.
 ANGLE_SWEEP_2D = SingleFrameStudy(
     "angle_sweep_2d",
     mc2d.angle_sweep_2d,

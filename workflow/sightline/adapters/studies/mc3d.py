@@ -30,12 +30,14 @@ MOVING_FIGURES = {
     "compare": "fig_bounds",
 }
 
+#: Engine, figures and page of the rule ``mc3d_noise_sweep``.
 NOISE_SWEEP = SingleFrameStudy(
     "mc3d_noise_sweep",
     mc3d.mc3d_noise_sweep,
     lambda df, p, out: figures.mc3d_noise_sweep(df, p["sweeps"], list(out.figs)),
     lambda df, p: pages.mc3d_noise_sweep(df),
 )
+#: Engine, figures and page of the rule ``mc3d_moving``.
 MOVING = SingleFrameStudy(
     "mc3d_moving",
     mc3d.mc3d_moving,
