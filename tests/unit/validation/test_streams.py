@@ -11,7 +11,8 @@ from support import REPO_ROOT, TEST_DATA
 from sightline.io import read_log
 from sightline.io.canonical import STREAMS, conform
 from sightline.validation.models import validated_schema
-from sightline.validation.streams import DEFAULTS, merge_params, summary_tables, validate_streams
+from sightline.validation.report import summary_tables
+from sightline.validation.streams import DEFAULTS, merge_params, validate_streams
 
 DATA = TEST_DATA / "sensorfusion"
 REPO = REPO_ROOT

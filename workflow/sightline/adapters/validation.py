@@ -18,9 +18,10 @@ from sightline.adapters.common import param, stage_log
 from sightline.errors import LogError
 from sightline.io.canonical import STREAMS
 from sightline.provenance import write_json, write_parquet
-from sightline.report.tables import gt_table, write_csv, write_html_page
+from sightline.report.tables import write_csv, write_html_page
 from sightline.validation.observer import validate_observer
-from sightline.validation.streams import merge_params, summary_tables
+from sightline.validation.report import page_notes, page_tables, page_title, summary_tables
+from sightline.validation.streams import merge_params
 
 
 def session_info(session: Any) -> dict[str, Any]:
@@ -34,23 +35,7 @@ def write_report_html(
     """The readable twin of ``validation.json``: notes + great-tables tables + CSV."""
     tables = summary_tables(report)
     write_csv(tables["streams"], csv, float_precision=6)
-    verdict = "usable" if report["usable"] else "NOT usable"
-    notes = [f"<b>{report['source']}</b> ({report['format']}, {report['kind']}): {verdict}."]
-    notes += [f"Problem: {p}" for p in report["problems"]]
-    notes += [f"Warning: {w}" for w in report["warnings"]]
-    t = report["time"]
-    notes.append(
-        f"Time base {t['base']} ({t['unit_s']} s per unit); t_s = 0 at raw stamp {t['t0_raw']}; "
-        f"window_s {t['window_s'] or 'whole log'}; log spans {t['log_span_s'][0]:.3f} .. "
-        f"{t['log_span_s'][1]:.3f} s. GPS fixes: {report['gps']['fixes']} "
-        f"({report['gps']['by_provider']}). {report['nan_policy']}."
-    )
-    gts = [
-        gt_table(tables["streams"], "Streams", "rows, rate, span, NaN, gaps", decimals=3),
-        gt_table(tables["rejections"], "Dropped and repaired rows by reason", decimals=0),
-        gt_table(tables["clock"], "Clock agreement between streams", decimals=3),
-    ]
-    write_html_page(html, title, gts, notes)
+    write_html_page(html, title, page_tables(tables), page_notes(report))
 
 
 def run_validate(input, output, params, wildcards, log) -> None:
@@ -99,5 +84,5 @@ def run_validate(input, output, params, wildcards, log) -> None:
             report,
             param(output, "html"),
             param(output, "csv"),
-            f"Validation: session {wildcards.session}, observer {wildcards.observer}",
+            page_title(wildcards.session, wildcards.observer),
         )

@@ -24,7 +24,8 @@ from sightline.errors import SightlineError
 from sightline.io import FORMATS, read_log
 from sightline.sessions.discovery import load_schema, load_session, session_config
 from sightline.validation.observer import validate_observer
-from sightline.validation.streams import KINDS, merge_params, summary_tables
+from sightline.validation.report import summary_tables
+from sightline.validation.streams import KINDS, merge_params
 
 DEFAULT_CONFIG = Path("config/config.yaml")
 

@@ -20,13 +20,13 @@ JSON-able report. Checks, in order, per stream:
 6. **NaN**: rows holding a NaN are *kept* (the calibrate stage fills them with the last valid
    value, report Section 4.1) and counted per column; a required stream with more than
    ``max_nan_fraction`` NaN rows is not usable;
-7. **clock agreement between streams**: the inertial streams must start and end together
-   within ``clock_disagreement_s`` (GPS must overlap them). A stream offset by a constant is
-   detected; when the offset is within the tolerance of exactly 2^k s (k >= the configured
-   minimum, e.g. 2^17 s = 131 072 s) and ``correct_power_of_two_offsets`` is true, its
-   ``t_s`` is shifted by exactly 2^k s and every row is recorded as repaired
-   (``clock_offset_corrected``); any other disagreement makes the log unusable: misaligned
-   streams are never fused silently;
+7. **clock agreement between streams** (:mod:`sightline.validation.clocks`): the inertial
+   streams must start and end together within ``clock_disagreement_s`` (GPS must overlap
+   them). A stream offset by a constant is detected; when the offset is within the tolerance
+   of exactly 2^k s (k >= the configured minimum, e.g. 2^17 s = 131 072 s) and
+   ``correct_power_of_two_offsets`` is true, its ``t_s`` is shifted by exactly 2^k s and every
+   row is recorded as repaired (``clock_offset_corrected``); any other disagreement makes the
+   log unusable: misaligned streams are never fused silently;
 8. **rate and gaps**: median and mean sampling rate, gaps longer than the threshold;
 9. **window and counts**: each required stream must have ``min_samples`` finite samples inside
    the session's ``window_s``; GPS fixes are counted (per provider).
@@ -38,11 +38,12 @@ Per session kind, ``kind_overrides`` may replace limits: a magnetometer sweep's 
 carry the phone's hard-iron offset, which in some orientations nearly cancels the Earth's
 field (the bundled sweep reads down to 7.7 uT), so its lower magnitude bound is 1 uT, not 10:
 dropping those readings would bias the sphere fit of the calibration.
+
+The tables and notes of the readable report are in :mod:`sightline.validation.report`.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -53,7 +54,6 @@ import polars as pl
 
 from sightline.errors import LogError
 from sightline.io.canonical import (
-    IMU_STREAMS,
     REJECTED_SCHEMA,
     REQUIRED_VALUES,
     STREAM_NAMES,
@@ -62,6 +62,8 @@ from sightline.io.canonical import (
     VALUE_COLUMNS,
     empty_rejected,
 )
+from sightline.report.prose import prose
+from sightline.validation.clocks import check_clocks, span
 from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
 
 #: defaults of the config section ``validation`` (config/config.yaml holds the same values)
@@ -187,120 +189,6 @@ def _clean_stream(
     return df, rej, stats
 
 
-def _span(df: pl.DataFrame) -> tuple[float, float] | None:
-    if df.height == 0:
-        return None
-    return float(df["t_s"].min()), float(df["t_s"].max())
-
-
-def _power_of_two(offset_s: float, tol_s: float, min_exp: int) -> float | None:
-    """The signed 2^k (k >= min_exp) within ``tol_s`` of ``offset_s``, else None."""
-    if not math.isfinite(offset_s) or abs(offset_s) < 2.0**min_exp - tol_s:
-        return None
-    k = round(math.log2(abs(offset_s)))
-    for kk in (k - 1, k, k + 1):
-        if kk >= min_exp and abs(abs(offset_s) - 2.0**kk) <= tol_s:
-            return math.copysign(2.0**kk, offset_s)
-    return None
-
-
-def _agrees(stream: str, span: tuple[float, float], ref: tuple[float, float], thr: float) -> bool:
-    if stream == "gps":  # GPS must overlap the inertial span (first fix may come late)
-        return span[0] <= ref[1] + thr and span[1] >= ref[0] - thr
-    return abs(span[0] - ref[0]) <= thr and abs(span[1] - ref[1]) <= thr
-
-
-def check_clocks(
-    streams: Mapping[str, pl.DataFrame], limits: Mapping[str, Any], skip: Sequence[str] = ()
-) -> tuple[dict[str, float], dict[str, Any], list[str], list[str]]:
-    """Compare the streams' time spans; find constant offsets and exact power-of-two ones.
-
-    Returns
-    -------
-    corrections, report, problems, warnings
-        ``corrections``: seconds to subtract from a stream's ``t_s``; ``report``: reference
-        streams, spans and per-stream status (``reference``, ``ok``, ``corrected``,
-        ``span_mismatch``, ``disagrees``).
-    """
-    thr = float(limits["clock_disagreement_s"])
-    min_exp = int(limits["power_of_two_min_exponent"])
-    spans = {s: _span(df) for s, df in streams.items() if s not in skip and df.height}
-    imu = [s for s in IMU_STREAMS if s in spans]
-    report: dict[str, Any] = {"threshold_s": thr, "streams": {}}
-    corrections: dict[str, float] = {}
-    problems: list[str] = []
-    warnings: list[str] = []
-    if not imu:
-        report["reference"] = []
-        for s, sp in spans.items():
-            report["streams"][s] = {"start_s": sp[0], "end_s": sp[1], "status": "ok"}
-        return corrections, report, problems, warnings
-    priority = ("gyr", "mag", "acc", "ori")
-    groups = []
-    for c in sorted(imu, key=priority.index):
-        group = [s for s in imu if _agrees(s, spans[s], spans[c], thr)]
-        groups.append(group)
-    ref_group = max(groups, key=len)  # first of the largest: priority order breaks ties
-    ref = (
-        float(np.median([spans[s][0] for s in ref_group])),
-        float(np.median([spans[s][1] for s in ref_group])),
-    )
-    report["reference"] = ref_group
-    report["reference_span_s"] = list(ref)
-    for s, sp in spans.items():
-        entry: dict[str, Any] = {"start_s": sp[0], "end_s": sp[1]}
-        ds, de = sp[0] - ref[0], sp[1] - ref[1]
-        entry["start_offset_s"], entry["end_offset_s"] = ds, de
-        if s in ref_group:
-            entry["status"] = "reference"
-        elif _agrees(s, sp, ref, thr):
-            entry["status"] = "ok"
-        else:
-            constant = s == "gps" or abs(ds - de) <= thr
-            offset = 0.5 * (ds + de) if s != "gps" else ds
-            p2 = None
-            if constant:
-                for cand in (ds, de) if s == "gps" else (offset,):
-                    p2 = _power_of_two(cand, thr, min_exp)
-                    if p2 is not None and _agrees(s, (sp[0] - p2, sp[1] - p2), ref, thr):
-                        break
-                    p2 = None
-            ref_names = "/".join(ref_group)
-            if p2 is not None and limits["correct_power_of_two_offsets"]:
-                corrections[s] = p2
-                k = int(round(math.log2(abs(p2))))
-                entry.update(status="corrected", offset_s=offset, correction_s=-p2, power_of_two=k)
-                warnings.append(
-                    f"{STREAM_NAMES[s]} stamps were offset by {offset:+.3f} s from {ref_names}: "
-                    f"corrected by exactly {-p2:+.0f} s (2^{k} s)"
-                )
-            elif constant or not _overlaps(sp, ref):
-                entry.update(status="disagrees", offset_s=offset)
-                hint = (
-                    f" (exactly 2^{int(round(math.log2(abs(p2))))} s, but "
-                    "correct_power_of_two_offsets is false)"
-                    if p2 is not None
-                    else ""
-                )
-                problems.append(
-                    f"clock disagreement: {STREAM_NAMES[s]} is offset by {offset:+.3f} s from "
-                    f"{ref_names}{hint}; misaligned streams are not fused"
-                )
-            else:
-                entry["status"] = "span_mismatch"
-                warnings.append(
-                    f"{STREAM_NAMES[s]} spans {sp[0]:.3f}..{sp[1]:.3f} s, the reference "
-                    f"{ref_names} {ref[0]:.3f}..{ref[1]:.3f} s (started late or stopped early; "
-                    "not a constant clock offset)"
-                )
-        report["streams"][s] = entry
-    return corrections, report, problems, warnings
-
-
-def _overlaps(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    return a[0] <= b[1] and a[1] >= b[0]
-
-
 def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Mapping[str, Any]) -> dict[str, Any]:
     thr = limits["gps_gap_threshold_s"] if stream == "gps" else limits["gap_threshold_s"]
     out: dict[str, Any] = {"gap_threshold_s": thr}
@@ -346,6 +234,247 @@ def _nan_stats(stream: str, df: pl.DataFrame) -> dict[str, Any]:
     }
 
 
+@dataclass
+class _Findings:
+    """What the checks found so far: problems, warnings and rejected rows, in order."""
+
+    problems: list[str] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+    rejected: list[pl.DataFrame] = field(default_factory=lambda: [empty_rejected()])
+
+
+def _cleaned(
+    streams: Mapping[str, pl.DataFrame],
+    unit: float,
+    log_base: str,
+    limits: Mapping[str, Any],
+    source: str,
+    found: _Findings,
+) -> tuple[dict[str, pl.DataFrame], dict[str, dict[str, Any]]]:
+    """Checks 1-5 of every stream: its pandera model, then :func:`_clean_stream`.
+
+    Raises
+    ------
+    LogError
+        A stream that does not match its canonical model (a reader's bug), naming ``source``.
+    """
+    clean: dict[str, pl.DataFrame] = {}
+    stats: dict[str, dict[str, Any]] = {}
+    for s in STREAMS:
+        df = streams[s]
+        try:
+            STREAM_MODELS[s].validate(df, lazy=True)
+        except (pa.errors.SchemaErrors, pa.errors.SchemaError) as exc:
+            raise LogError(
+                f"{source}: stream {s} does not match the canonical schema: {exc}"
+            ) from exc
+        clean[s], rej, stats[s] = _clean_stream(s, df, unit, log_base, limits)
+        found.rejected.extend(rej)
+    return clean, stats
+
+
+def _foreign_streams(
+    clean: dict[str, pl.DataFrame],
+    stats: Mapping[str, dict[str, Any]],
+    log_base: str,
+    required: Sequence[str],
+    limits: Mapping[str, Any],
+    found: _Findings,
+) -> list[str]:
+    """Whole streams on another time base than the log's: flagged, failed or dropped.
+
+    With ``foreign_time_base: align_start`` they are kept (aligned later by their first
+    sample); otherwise a required one is a problem and an optional one is dropped from
+    ``clean`` (in place). Returns the foreign streams.
+    """
+    foreign = [s for s in STREAMS if clean[s].height and stats[s]["time_base"] != log_base]
+    for s in foreign:
+        stats[s]["foreign_time_base"] = True
+        if limits["foreign_time_base"] == "align_start":
+            found.warnings.append(
+                f"{STREAM_NAMES[s]} is on {stats[s]['time_base']} time, the log on {log_base} "
+                "time: aligned by its first sample (foreign_time_base: align_start)"
+            )
+            continue
+        msg = (
+            f"{STREAM_NAMES[s]} stamps are {stats[s]['time_base']} time but the log's "
+            f"inertial streams are {log_base} time: the streams cannot be aligned "
+            "(set validation.foreign_time_base: align_start to align them by their first "
+            "sample)"
+        )
+        if s in required:
+            found.problems.append(msg)
+        else:
+            found.warnings.append(msg + f"; {STREAM_NAMES[s]} dropped")
+            found.rejected.append(_rows(s, clean[s], "foreign_time_base", "dropped"))
+            clean[s] = clean[s].clear()
+    return foreign
+
+
+def _clock_check(
+    clean: Mapping[str, pl.DataFrame],
+    foreign: Sequence[str],
+    limits: Mapping[str, Any],
+    found: _Findings,
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """Check 7: :func:`check_clocks`, its messages and one repaired row per corrected row."""
+    corrections, clock, problems, warnings = check_clocks(clean, limits, skip=foreign)
+    found.problems += problems
+    found.warnings += warnings
+    for s in corrections:
+        found.rejected.append(_rows(s, clean[s], "clock_offset_corrected", "repaired"))
+    return corrections, clock
+
+
+def _retimed(
+    clean: dict[str, pl.DataFrame],
+    corrections: Mapping[str, float],
+    foreign: Sequence[str],
+    info: Mapping[str, Any],
+    limits: Mapping[str, Any],
+    found: _Findings,
+) -> float:
+    """Set ``t_s`` (s) from ``t_raw`` exactly, in place; return the raw stamp of ``t_s = 0``.
+
+    ``t_s`` is ``t_raw`` minus the stream's correction, from the earliest validated sample of
+    the streams on the log's clock; an aligned foreign-base stream counts from its own first
+    sample (and every row of it is recorded as repaired).
+    """
+    unit = float(info["time_unit_s"])
+    offset_raw = {s: corrections.get(s, 0.0) / unit for s in STREAMS}
+    starts = [
+        float(clean[s]["t_raw"].min()) - offset_raw[s]
+        for s in STREAMS
+        if clean[s].height and s not in foreign
+    ]
+    t0_raw = min(starts) if starts else float(info["t0_raw"])
+    for s in STREAMS:
+        if not clean[s].height:
+            continue
+        if s in foreign and limits["foreign_time_base"] == "align_start":
+            first = float(clean[s]["t_raw"].min())
+            clean[s] = clean[s].with_columns(((pl.col("t_raw") - first) * unit).alias("t_s"))
+            found.rejected.append(_rows(s, clean[s], "foreign_time_base_aligned", "repaired"))
+        elif s not in foreign:
+            clean[s] = clean[s].with_columns(
+                ((pl.col("t_raw") - offset_raw[s] - t0_raw) * unit).alias("t_s")
+            )
+    return t0_raw
+
+
+def _in_window(df: pl.DataFrame, win: Sequence[float] | None) -> pl.DataFrame:
+    return df if win is None else df.filter(pl.col("t_s").is_between(win[0], win[1]))
+
+
+def _log_span(clean: Mapping[str, pl.DataFrame]) -> tuple[float, float] | None:
+    """First and last ``t_s`` (s) over every validated stream, or None when all are empty."""
+    spans = [span(clean[s]) for s in STREAMS if clean[s].height]
+    if not spans:
+        return None
+    return min(a for a, _ in spans), max(b for _, b in spans)
+
+
+def _stream_entry(
+    stream: str,
+    df: pl.DataFrame,
+    rej: pl.DataFrame,
+    stats: Mapping[str, Any],
+    info: Mapping[str, Any],
+    limits: Mapping[str, Any],
+    required: Sequence[str],
+    win: Sequence[float] | None,
+) -> dict[str, Any]:
+    """The report entry of one validated stream (checks 6, 8 and 9 and the counts)."""
+    mine = rej.filter(pl.col("stream") == stream)
+    sp = span(df)
+    entry = {
+        **stats,
+        "present": df.height > 0,
+        "source": info.get("sources", {}).get(stream),
+        "rows_validated": df.height,
+        "start_s": sp[0] if sp else None,
+        "end_s": sp[1] if sp else None,
+        "span_s": (sp[1] - sp[0]) if sp else 0.0,
+        "dropped_by_reason": _reason_counts(mine, "dropped"),
+        "repaired_by_reason": _reason_counts(mine, "repaired"),
+        **_nan_stats(stream, df),
+        **_rate_and_gaps(stream, df, limits),
+    }
+    in_win = _in_window(df, win)
+    entry["samples_in_window"] = int(in_win.select(_finite_rows(stream)).to_series().sum())
+    entry["required"] = stream in required
+    entry["min_samples"] = int(limits["min_samples"].get(stream, 1))
+    return entry
+
+
+def _usability_problems(
+    stream_report: Mapping[str, Mapping[str, Any]],
+    required: Sequence[str],
+    kind: str,
+    limits: Mapping[str, Any],
+    win: Sequence[float] | None,
+    log_span: tuple[float, float] | None,
+) -> list[str]:
+    """Why the required streams cannot serve: absent, all rejected, NaN, too few samples."""
+    problems: list[str] = []
+    lo, hi = log_span or (0.0, 0.0)
+    for s in required:
+        e = stream_report[s]
+        if e["rows_read"] == 0:
+            problems.append(
+                f"no {STREAM_NAMES[s]} stream: the log has no {s} rows, and a {kind} needs "
+                f"{', '.join(required)}"
+            )
+        elif e["rows_validated"] == 0:
+            problems.append(
+                f"all {e['rows_read']} {STREAM_NAMES[s]} rows were rejected "
+                f"({e['dropped_by_reason']})"
+            )
+        else:
+            if e["nan_row_fraction"] > limits["max_nan_fraction"]:
+                problems.append(
+                    f"{STREAM_NAMES[s]}: {100 * e['nan_row_fraction']:.1f} % of rows hold NaN "
+                    f"(at most {100 * limits['max_nan_fraction']:.0f} % allowed)"
+                )
+            if e["samples_in_window"] < e["min_samples"]:
+                where = f"window_s {win}" if win is not None else "the log"
+                problems.append(
+                    f"only {e['samples_in_window']} finite {STREAM_NAMES[s]} samples in {where} "
+                    f"(log spans {lo:.3f}..{hi:.3f} s); at least {e['min_samples']} needed"
+                )
+    if win is not None and log_span and (win[0] > hi or win[1] < lo):
+        problems.append(f"window_s {win} lies outside the log ({lo:.3f}..{hi:.3f} s)")
+    return problems
+
+
+def _gps_summary(gps: pl.DataFrame, win: Sequence[float] | None) -> dict[str, Any]:
+    """Fixes (in the window, per provider) and their median accuracy (m)."""
+    acc_med = gps["accuracy_m"].drop_nulls().drop_nans()
+    by_provider = {
+        (r["provider"] if r["provider"] is not None else "unspecified"): int(r["len"])
+        for r in gps.group_by("provider")
+        .len()
+        .sort("provider", nulls_last=True)
+        .iter_rows(named=True)
+    }
+    return {
+        "fixes": gps.height,
+        "fixes_in_window": _in_window(gps, win).height,
+        "by_provider": by_provider,
+        "median_accuracy_m": float(acc_med.median()) if acc_med.len() else None,
+    }
+
+
+def _counts_by_action_reason(rej: pl.DataFrame) -> dict[str, int]:
+    return {
+        f"{r['action']}:{r['reason']}": int(r["len"])
+        for r in rej.group_by("action", "reason")
+        .len()
+        .sort("action", "reason")
+        .iter_rows(named=True)
+    }
+
+
 def validate_streams(
     streams: Mapping[str, pl.DataFrame],
     info: Mapping[str, Any],
@@ -380,151 +509,34 @@ def validate_streams(
     unit = float(info["time_unit_s"])
     log_base = str(info["time_base"])
     required = list(limits["required_streams"].get(kind, []))
-    problems: list[str] = []
-    warnings: list[str] = []
-    rejected: list[pl.DataFrame] = [empty_rejected()]
-    clean: dict[str, pl.DataFrame] = {}
-    stats: dict[str, dict[str, Any]] = {}
-    for s in STREAMS:
-        df = streams[s]
-        try:
-            STREAM_MODELS[s].validate(df, lazy=True)
-        except (pa.errors.SchemaErrors, pa.errors.SchemaError) as exc:
-            raise LogError(
-                f"{source}: stream {s} does not match the canonical schema: {exc}"
-            ) from exc
-        clean[s], rej, stats[s] = _clean_stream(s, df, unit, log_base, limits)
-        rejected.extend(rej)
-    # whole streams on a foreign time base
-    foreign = [s for s in STREAMS if clean[s].height and stats[s]["time_base"] != log_base]
-    for s in foreign:
-        stats[s]["foreign_time_base"] = True
-        if limits["foreign_time_base"] == "align_start":
-            warnings.append(
-                f"{STREAM_NAMES[s]} is on {stats[s]['time_base']} time, the log on {log_base} "
-                "time: aligned by its first sample (foreign_time_base: align_start)"
-            )
-        else:
-            msg = (
-                f"{STREAM_NAMES[s]} stamps are {stats[s]['time_base']} time but the log's "
-                f"inertial streams are {log_base} time: the streams cannot be aligned "
-                "(set validation.foreign_time_base: align_start to align them by their first "
-                "sample)"
-            )
-            if s in required:
-                problems.append(msg)
-            else:
-                warnings.append(msg + f"; {STREAM_NAMES[s]} dropped")
-                rejected.append(_rows(s, clean[s], "foreign_time_base", "dropped"))
-                clean[s] = clean[s].clear()
-    # clock agreement; corrections by exact powers of two
-    corrections, clock, clock_problems, clock_warnings = check_clocks(clean, limits, skip=foreign)
-    problems += clock_problems
-    warnings += clock_warnings
-    for s in corrections:
-        rejected.append(_rows(s, clean[s], "clock_offset_corrected", "repaired"))
-    # t_s from t_raw, exactly: minus the stream's correction, from the earliest validated
-    # sample of the streams on the log's clock (foreign-base streams: from their first sample)
-    offset_raw = {s: corrections.get(s, 0.0) / unit for s in STREAMS}
-    starts = [
-        float(clean[s]["t_raw"].min()) - offset_raw[s]
-        for s in STREAMS
-        if clean[s].height and s not in foreign
-    ]
-    t0_raw = min(starts) if starts else float(info["t0_raw"])
-    for s in STREAMS:
-        if not clean[s].height:
-            continue
-        if s in foreign and limits["foreign_time_base"] == "align_start":
-            first = float(clean[s]["t_raw"].min())
-            clean[s] = clean[s].with_columns(((pl.col("t_raw") - first) * unit).alias("t_s"))
-            rejected.append(_rows(s, clean[s], "foreign_time_base_aligned", "repaired"))
-        elif s not in foreign:
-            clean[s] = clean[s].with_columns(
-                ((pl.col("t_raw") - offset_raw[s] - t0_raw) * unit).alias("t_s")
-            )
+    found = _Findings()
+    clean, stats = _cleaned(streams, unit, log_base, limits, source, found)
+    foreign = _foreign_streams(clean, stats, log_base, required, limits, found)
+    corrections, clock = _clock_check(clean, foreign, limits, found)
+    t0_raw = _retimed(clean, corrections, foreign, info, limits, found)
     shift = (t0_raw - float(info["t0_raw"])) * unit
     clock["t_shift_s"] = shift
     # final pandera validation of every validated frame
     for s in STREAMS:
         clean[s] = clean[s].sort("t_s", "line")
         validated_schema(s, limits).validate(clean[s])
-    rej = pl.concat([r.cast(REJECTED_SCHEMA) for r in rejected]).sort("line", "stream", "reason")
-    # per-stream report
-    span_all = [(_span(clean[s])) for s in STREAMS if clean[s].height]
-    log_span = (
-        (min(a for a, _ in span_all), max(b for _, b in span_all)) if span_all else (0.0, 0.0)
+    rej = pl.concat([r.cast(REJECTED_SCHEMA) for r in found.rejected]).sort(
+        "line", "stream", "reason"
     )
     win = list(window_s) if window_s is not None else None
-    stream_report: dict[str, Any] = {}
-    for s in STREAMS:
-        df = clean[s]
-        mine = rej.filter(pl.col("stream") == s)
-        entry = {
-            **stats[s],
-            "present": df.height > 0,
-            "source": info.get("sources", {}).get(s),
-            "rows_validated": df.height,
-            "start_s": _span(df)[0] if df.height else None,
-            "end_s": _span(df)[1] if df.height else None,
-            "span_s": (_span(df)[1] - _span(df)[0]) if df.height else 0.0,
-            "dropped_by_reason": _reason_counts(mine, "dropped"),
-            "repaired_by_reason": _reason_counts(mine, "repaired"),
-            **_nan_stats(s, df),
-            **_rate_and_gaps(s, df, limits),
-        }
-        in_win = df if win is None else df.filter(pl.col("t_s").is_between(win[0], win[1]))
-        entry["samples_in_window"] = int(in_win.select(_finite_rows(s)).to_series().sum())
-        entry["required"] = s in required
-        entry["min_samples"] = int(limits["min_samples"].get(s, 1))
-        stream_report[s] = entry
-    # usability
-    for s in required:
-        e = stream_report[s]
-        if e["rows_read"] == 0:
-            problems.append(
-                f"no {STREAM_NAMES[s]} stream: the log has no {s} rows, and a {kind} needs "
-                f"{', '.join(required)}"
-            )
-        elif e["rows_validated"] == 0:
-            problems.append(
-                f"all {e['rows_read']} {STREAM_NAMES[s]} rows were rejected "
-                f"({e['dropped_by_reason']})"
-            )
-        else:
-            if e["nan_row_fraction"] > limits["max_nan_fraction"]:
-                problems.append(
-                    f"{STREAM_NAMES[s]}: {100 * e['nan_row_fraction']:.1f} % of rows hold NaN "
-                    f"(at most {100 * limits['max_nan_fraction']:.0f} % allowed)"
-                )
-            if e["samples_in_window"] < e["min_samples"]:
-                where = f"window_s {win}" if win is not None else "the log"
-                problems.append(
-                    f"only {e['samples_in_window']} finite {STREAM_NAMES[s]} samples in {where} "
-                    f"(log spans {log_span[0]:.3f}..{log_span[1]:.3f} s); at least "
-                    f"{e['min_samples']} needed"
-                )
-    if win is not None and span_all and (win[0] > log_span[1] or win[1] < log_span[0]):
-        problems.append(
-            f"window_s {win} lies outside the log ({log_span[0]:.3f}..{log_span[1]:.3f} s)"
-        )
+    stream_report = {
+        s: _stream_entry(s, clean[s], rej, stats[s], info, limits, required, win) for s in STREAMS
+    }
+    log_span = _log_span(clean)
+    problems = found.problems + _usability_problems(
+        stream_report, required, kind, limits, win, log_span
+    )
     gyro = stream_report["gyr"]["present"]
     if not gyro and kind == "field_test" and "gyr" not in required:
-        warnings.append(
+        found.warnings.append(
             "no gyroscope: the log has no usable GYR rows; later stages run without it "
             "(accelerometer + magnetometer only)"
         )
-    gps = clean["gps"]
-    gps_in = gps if win is None else gps.filter(pl.col("t_s").is_between(win[0], win[1]))
-    acc_med = gps["accuracy_m"].drop_nulls().drop_nans()
-    by_provider = {
-        (r["provider"] if r["provider"] is not None else "unspecified"): int(r["len"])
-        for r in gps.group_by("provider")
-        .len()
-        .sort("provider", nulls_last=True)
-        .iter_rows(named=True)
-    }
-    order_all = _out_of_order_across(streams)
     report = {
         "source": source,
         "kind": kind,
@@ -532,7 +544,7 @@ def validate_streams(
         "format": info.get("format"),
         "usable": not problems,
         "problems": [f"{source}: {p}" for p in problems],
-        "warnings": warnings,
+        "warnings": found.warnings,
         "required_streams": required,
         "gyroscope_present": gyro,
         "lines": {
@@ -546,28 +558,14 @@ def validate_streams(
             "t0_s": t0_raw * unit,
             "t_shift_s": shift,
             "window_s": win,
-            "log_span_s": list(log_span),
+            "log_span_s": list(log_span or (0.0, 0.0)),
         },
-        "out_of_order_across_streams": order_all,
+        "out_of_order_across_streams": _out_of_order_across(streams),
         "streams": stream_report,
         "clock": clock,
-        "gps": {
-            "fixes": gps.height,
-            "fixes_in_window": gps_in.height,
-            "by_provider": by_provider,
-            "median_accuracy_m": float(acc_med.median()) if acc_med.len() else None,
-        },
-        "rejected_by_reason": {
-            f"{r['action']}:{r['reason']}": int(r["len"])
-            for r in rej.group_by("action", "reason")
-            .len()
-            .sort("action", "reason")
-            .iter_rows(named=True)
-        },
-        "nan_policy": (
-            "NaN rows are kept in validated/ and counted here; the calibrate stage replaces "
-            "each NaN with the last valid value (report Section 4.1)"
-        ),
+        "gps": _gps_summary(clean["gps"], win),
+        "rejected_by_reason": _counts_by_action_reason(rej),
+        "nan_policy": prose("validation", "nan_policy"),
     }
     return ValidationResult(clean, rej, report, [f"{source}: {p}" for p in problems])
 
@@ -603,80 +601,3 @@ def merge_params(params: Mapping[str, Any] | None) -> dict[str, Any]:
         else:
             out[k] = v
     return out
-
-
-def summary_tables(report: Mapping[str, Any]) -> dict[str, pl.DataFrame]:
-    """Tables of a validation report: ``streams``, ``rejections``, ``clock``.
-
-    ``streams`` has one row per canonical stream: rows read / validated, median rate (Hz),
-    span (s), NaN rows (%), gaps, samples in the window, dropped and repaired counts.
-    """
-    rows = []
-    for s in STREAMS:
-        e = report["streams"][s]
-        rows.append(
-            {
-                "stream": s,
-                "source": e.get("source") or "",
-                "required": bool(e["required"]),
-                "rows_read": int(e["rows_read"]),
-                "rows_validated": int(e["rows_validated"]),
-                "rate_hz": e["rate_hz"],
-                "span_s": float(e["span_s"]),
-                "nan_rows_pct": 100.0 * float(e["nan_row_fraction"]),
-                "gaps": int(e["gaps"]),
-                "max_gap_s": e["max_gap_s"],
-                "samples_in_window": int(e["samples_in_window"]),
-                "dropped": int(sum(e["dropped_by_reason"].values())),
-                "repaired": int(sum(e["repaired_by_reason"].values())),
-            }
-        )
-    streams = pl.DataFrame(
-        rows,
-        schema={
-            "stream": pl.String,
-            "source": pl.String,
-            "required": pl.Boolean,
-            "rows_read": pl.Int64,
-            "rows_validated": pl.Int64,
-            "rate_hz": pl.Float64,
-            "span_s": pl.Float64,
-            "nan_rows_pct": pl.Float64,
-            "gaps": pl.Int64,
-            "max_gap_s": pl.Float64,
-            "samples_in_window": pl.Int64,
-            "dropped": pl.Int64,
-            "repaired": pl.Int64,
-        },
-    )
-    rej = []
-    for key, n in sorted(report["rejected_by_reason"].items()):
-        action, _, reason = key.partition(":")
-        rej.append({"action": action, "reason": reason, "rows": int(n)})
-    rejections = pl.DataFrame(
-        rej, schema={"action": pl.String, "reason": pl.String, "rows": pl.Int64}
-    )
-    clock_rows = []
-    for s, e in report["clock"]["streams"].items():
-        clock_rows.append(
-            {
-                "stream": s,
-                "start_s": e["start_s"],
-                "end_s": e["end_s"],
-                "status": e["status"],
-                "offset_s": e.get("offset_s"),
-                "correction_s": e.get("correction_s"),
-            }
-        )
-    clock = pl.DataFrame(
-        clock_rows,
-        schema={
-            "stream": pl.String,
-            "start_s": pl.Float64,
-            "end_s": pl.Float64,
-            "status": pl.String,
-            "offset_s": pl.Float64,
-            "correction_s": pl.Float64,
-        },
-    )
-    return {"streams": streams, "rejections": rejections, "clock": clock}
