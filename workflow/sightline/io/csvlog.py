@@ -27,27 +27,29 @@ is a valid value; an empty required field is not.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import polars as pl
 
 from sightline.errors import LogError
+from sightline.io import parsing
 from sightline.io.canonical import (
     REQUIRED_VALUES,
     STREAMS,
     VALUE_COLUMNS,
     ParsedLog,
-    add_time,
     conform,
     empty_rejected,
-    empty_stream,
     rejected_frame,
 )
-from sightline.io.lines import check_text, ends_with_newline, plain_text, scan_lines
-from sightline.io.sensorfusion import mark_truncated_last_line
+from sightline.io.lines import plain_text, scan_lines
 
 TIME_UNITS: dict[str, float] = {"t_s": 1.0, "t_ms": 1e-3, "t_us": 1e-6, "t_ns": 1e-9}
 STREAM_FILES = tuple(f"{s}.csv" for s in STREAMS)
+#: every value column of every stream, in stream order
+ALL_VALUES: tuple[str, ...] = tuple(c for s in STREAMS for c in VALUE_COLUMNS[s])
 
 
 def stream_files(folder: str | Path) -> dict[str, Path]:
@@ -62,159 +64,155 @@ def stream_files(folder: str | Path) -> dict[str, Path]:
     return out
 
 
-def read_header(path: str | Path) -> tuple[int, list[str]] | None:
-    """``(line number, column names)`` of the header line, or None when there is none."""
-    with plain_text(path) as p:
-        df = (
-            scan_lines(p)
-            .filter(
-                pl.col("text").is_not_null()
-                & (pl.col("text").str.strip_chars() != "")
-                & ~pl.col("text").str.starts_with("#")
-            )
-            .head(1)
-            .collect(engine="streaming")
+def _header(lines: pl.LazyFrame) -> tuple[int, list[str]] | None:
+    """``(line number, column names)`` of the first line neither blank nor a comment."""
+    df = (
+        lines.filter(
+            pl.col("text").is_not_null()
+            & (pl.col("text").str.strip_chars() != "")
+            & ~pl.col("text").str.starts_with("#")
         )
+        .head(1)
+        .collect(engine="streaming")
+    )
     if df.height == 0:
         return None
     return int(df["line"][0]), [c.strip() for c in df["text"][0].split(",")]
 
 
-def _time_column(path: Path, names: list[str]) -> str:
+def read_header(path: str | Path) -> tuple[int, list[str]] | None:
+    """``(line number, column names)`` of the header line, or None when there is none."""
+    with plain_text(path) as p:
+        return _header(scan_lines(p))
+
+
+@dataclass(frozen=True)
+class CsvLayout:
+    """The header of one CSV file: where it is, its columns, its time column."""
+
+    header_line: int
+    names: list[str]
+    time_column: str
+
+    @property
+    def index(self) -> dict[str, int]:
+        """Column name -> 0-based field position (unnamed columns left out)."""
+        return {c: i for i, c in enumerate(self.names) if c}
+
+
+def _layout(path: Path, lines: pl.LazyFrame, stream: str | None) -> CsvLayout:
+    """The file's header, checked: one time column, and a ``stream`` column in a long file."""
+    header = _header(lines)
+    if header is None:
+        raise LogError(f"{path}: CSV file has no header line")
+    header_line, names = header
     found = [c for c in names if c in TIME_UNITS]
     if len(found) != 1:
         raise LogError(
             f"{path}: CSV header must have exactly one time column of {sorted(TIME_UNITS)}, "
             f"found {found or 'none'} in {names}"
         )
-    return found[0]
-
-
-def _parse_file(
-    path: Path, stream: str | None
-) -> tuple[dict[str, pl.DataFrame], pl.DataFrame, dict]:
-    """Parse one CSV file; ``stream`` fixed (per-stream file) or None (long file)."""
-    check_text(path)
-    header = read_header(path)
-    if header is None:
-        raise LogError(f"{path}: CSV file has no header line")
-    header_line, names = header
-    tcol = _time_column(path, names)
     if stream is None and "stream" not in names:
         raise LogError(
             f"{path}: a single CSV log needs a 'stream' column (or use one file per stream in a "
             f"folder: {', '.join(STREAM_FILES)}); header is {names}"
         )
-    index = {c: i for i, c in enumerate(names) if c}
-    all_values = [c for s in STREAMS for c in VALUE_COLUMNS[s]]
+    return CsvLayout(header_line, names, found[0])
+
+
+def _fields(lines: pl.LazyFrame, layout: CsvLayout, stream: str | None) -> pl.LazyFrame:
+    """The data lines split by the header: ``stream``, ``t``, ``s_<col>`` (text), ``<col>``."""
     f = pl.col("text").str.split(",")
+    index = layout.index
 
     def field(name: str) -> pl.Expr:
-        if name not in index:
-            return pl.lit(None, dtype=pl.String)
-        return f.list.get(index[name], null_on_oob=True).str.strip_chars()
+        return parsing.field_at(f, index.get(name))
 
-    with plain_text(path) as p:
-        lines = scan_lines(p)
-        n_lines, n_comments = (
-            lines.select(pl.len(), pl.col("text").str.starts_with("#").sum())
-            .collect(engine="streaming")
-            .row(0)
+    return (
+        lines.filter(pl.col("line") > layout.header_line)
+        .with_columns(
+            f.list.len().alias("n"),
+            parsing.blank_line().alias("blank"),
+            parsing.comment_line().alias("comment"),
+            (field("stream") if stream is None else pl.lit(stream)).alias("stream"),
+            field(layout.time_column).cast(pl.Float64, strict=False).alias("t"),
+            *[field(c).alias(f"s_{c}") for c in ALL_VALUES],
         )
-        lf = (
-            lines.filter(pl.col("line") > header_line)
-            .with_columns(
-                f.list.len().alias("n"),
-                (pl.col("text").is_null() | (pl.col("text").str.strip_chars() == "")).alias(
-                    "blank"
-                ),
-                pl.col("text").str.starts_with("#").fill_null(False).alias("comment"),
-                (field("stream") if stream is None else pl.lit(stream)).alias("stream"),
-                field(tcol).cast(pl.Float64, strict=False).alias("t"),
-                *[field(c).alias(f"s_{c}") for c in all_values],
-            )
-            .with_columns(
-                *[
-                    pl.col(f"s_{c}").cast(pl.Float64, strict=False).alias(c)
-                    for c in all_values
-                    if c != "provider"
-                ],
-                pl.col("s_provider").replace("", None).alias("provider"),
-            )
+        .with_columns(
+            *[
+                pl.col(f"s_{c}").cast(pl.Float64, strict=False).alias(c)
+                for c in ALL_VALUES
+                if c != "provider"
+            ],
+            pl.col("s_provider").replace("", None).alias("provider"),
         )
-        missing = pl.lit(False)
-        bad_number = pl.lit(False)
-        bad_header = pl.lit(False)
-        for s in STREAMS:
-            is_s = pl.col("stream") == s
-            req = REQUIRED_VALUES[s]
-            if any(c not in index for c in req):
-                bad_header = bad_header | is_s
-            missing = missing | (
-                is_s & pl.any_horizontal([pl.col(f"s_{c}").fill_null("") == "" for c in req])
-            )
-            numeric = [c for c in VALUE_COLUMNS[s] if c != "provider"]
-            bad_number = bad_number | (
-                is_s
-                & pl.any_horizontal(
-                    [pl.col(c).is_null() & (pl.col(f"s_{c}").fill_null("") != "") for c in numeric]
-                )
-            )
-        reason = (
-            pl.when(pl.col("blank") | pl.col("comment"))
-            .then(pl.lit(None, dtype=pl.String))
-            .when(pl.col("bad"))
-            .then(pl.lit("malformed"))
-            .when(~pl.col("stream").is_in(list(STREAMS)).fill_null(False))
-            .then(
-                pl.when(pl.col("n") == len(names))
-                .then(pl.lit("unknown_tag"))
-                .otherwise(pl.lit("malformed"))
-            )
-            .when(pl.col("n") != len(names))
-            .then(pl.lit("field_count"))
-            .when(bad_header)
-            .then(pl.lit("bad_header"))
-            .when(pl.col("t").is_null() | ~pl.col("t").is_finite() | (pl.col("t") < 0))
-            .then(pl.lit("bad_timestamp"))
-            .when(missing)
-            .then(pl.lit("missing_value"))
-            .when(bad_number)
-            .then(pl.lit("bad_number"))
-            .otherwise(pl.lit(None, dtype=pl.String))
-        )
-        rows = (
-            lf.with_columns(reason.alias("reason"))
-            .filter(~pl.col("blank") & ~pl.col("comment"))
-            .select(
-                "line",
-                "stream",
-                "t",
-                *all_values,
-                "reason",
-                pl.when(pl.col("reason").is_not_null()).then(pl.col("text")).alias("text"),
-            )
-            .collect(engine="streaming")
-        )
-        complete = ends_with_newline(p)
-    rows = mark_truncated_last_line(rows, complete)
-    good = rows.filter(pl.col("reason").is_null())
+    )
+
+
+def _reason(layout: CsvLayout) -> pl.Expr:
+    """The rejection reason of a data line (null: a valid row, a blank line or a comment)."""
+    missing = pl.lit(False)
+    bad_number = pl.lit(False)
+    bad_header = pl.lit(False)
+    for s in STREAMS:
+        is_s = pl.col("stream") == s
+        req = REQUIRED_VALUES[s]
+        if any(c not in layout.index for c in req):
+            bad_header = bad_header | is_s
+        missing = missing | (is_s & parsing.any_empty([f"s_{c}" for c in req]))
+        numeric = [(c, f"s_{c}") for c in VALUE_COLUMNS[s] if c != "provider"]
+        bad_number = bad_number | (is_s & parsing.any_unparsed(numeric))
+    unknown = ~pl.col("stream").is_in(list(STREAMS)).fill_null(False)
+    n_columns = len(layout.names)
+    return parsing.first_reason(
+        [
+            (pl.col("blank") | pl.col("comment"), None),
+            (pl.col("bad"), "malformed"),
+            (unknown & (pl.col("n") == n_columns), "unknown_tag"),
+            (unknown, "malformed"),
+            (pl.col("n") != n_columns, "field_count"),
+            (bad_header, "bad_header"),
+            (parsing.bad_timestamp(), "bad_timestamp"),
+            (missing, "missing_value"),
+            (bad_number, "bad_number"),
+        ]
+    )
+
+
+def _stream_frames(good: pl.DataFrame, stream: str | None) -> dict[str, pl.DataFrame]:
+    """Canonical frames of the valid rows (of ``stream`` alone in a per-stream file)."""
     streams = {}
     for s in STREAMS if stream is None else (stream,):
-        sel = good.filter(pl.col("stream") == s)
-        frame = conform(s, sel.rename({"t": "t_raw"}))
+        frame = conform(s, good.filter(pl.col("stream") == s).rename({"t": "t_raw"}))
         if "alt_m" in frame.columns:
             frame = frame.with_columns(pl.col("alt_m").fill_null(float("nan")))
         streams[s] = frame
-    bad = rows.filter(pl.col("reason").is_not_null())
+    return streams
+
+
+def _parse_file(
+    path: Path, stream: str | None
+) -> tuple[dict[str, pl.DataFrame], pl.DataFrame, dict[str, Any]]:
+    """Parse one CSV file; ``stream`` fixed (per-stream file) or None (long file)."""
+    with parsing.log_lines(path) as log:
+        layout = _layout(path, log.lines, stream)
+        n_lines, n_comments = log.count()
+        columns = ["line", "stream", "t", *ALL_VALUES]
+        lf = _fields(log.lines, layout, stream)
+        rows = log.rows(parsing.kept_rows(lf, _reason(layout), parsing.data_line(), columns))
+    tcol = layout.time_column
     info = {
-        "lines": int(n_lines),
-        "comment_lines": int(n_comments),
-        "blank_lines": int(n_lines - n_comments - rows.height - 1),
+        "lines": n_lines,
+        "comment_lines": n_comments,
+        "blank_lines": n_lines - n_comments - rows.height - 1,
         "time_column": tcol,
-        "ignored_columns": sorted(c for c in names if c not in {*all_values, "stream", tcol}),
+        "ignored_columns": sorted(
+            c for c in layout.names if c not in {*ALL_VALUES, "stream", tcol}
+        ),
     }
-    return streams, rejected_frame(bad), info
+    good = rows.filter(pl.col("reason").is_null())
+    bad = rows.filter(pl.col("reason").is_not_null())
+    return _stream_frames(good, stream), rejected_frame(bad), info
 
 
 def read_csv_log(path: str | Path) -> ParsedLog:
@@ -257,28 +255,12 @@ def read_csv_log(path: str | Path) -> ParsedLog:
         lines = info["lines"]
         extra = {k: info[k] for k in ("comment_lines", "blank_lines", "time_column")}
         extra["ignored_columns"] = info["ignored_columns"]
-    streams = {s: streams.get(s, empty_stream(s)) for s in STREAMS}
-    streams, time_info = add_time(streams, unit)
     unread = pl.concat(rejected).sort("stream", "line")
     info = {
-        "format": "csv",
         "layout": "per_stream" if path.is_dir() else "long",
         "lines": int(lines),
-        "tag_counts": {s: streams[s].height for s in STREAMS if streams[s].height},
-        "unknown_tags": {
-            str(r["stream"]): int(r["len"])
-            for r in unread.filter(pl.col("reason") == "unknown_tag")
-            .group_by("stream")
-            .len()
-            .sort("stream")
-            .iter_rows(named=True)
-        },
-        "unread_by_reason": {
-            r["reason"]: int(r["len"])
-            for r in unread.group_by("reason").len().sort("reason").iter_rows(named=True)
-        },
+        "tag_counts": {s: df.height for s, df in streams.items() if df.height},
         "sources": sources,
         **extra,
-        **time_info,
     }
-    return ParsedLog(path, "csv", streams, unread, info)
+    return parsing.parsed_log(path, "csv", streams, unread, unit, info)

@@ -31,65 +31,53 @@ the columns used), ``bad_timestamp``, ``missing_value`` (an empty required field
 from __future__ import annotations
 
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import polars as pl
 
 from sightline import quaternion
 from sightline.errors import LogError
-from sightline.io.canonical import (
-    STREAMS,
-    ParsedLog,
-    add_time,
-    conform,
-    empty_stream,
-    rejected_frame,
-)
-from sightline.io.lines import check_text, ends_with_newline, plain_text, scan_lines
-from sightline.io.sensorfusion import TAG_PATTERN, mark_truncated_last_line
+from sightline.io import parsing
+from sightline.io.canonical import REQUIRED_VALUES, STREAMS, ParsedLog, conform, rejected_frame
 
 TIME_UNIT_S = 1e-3
 
 
-# record type -> (stream, time column, required value columns, subtracted columns, optional)
-RECORDS: dict[str, tuple[str, str, tuple[str, ...], tuple[str, ...], tuple[str, ...]]] = {
-    "Accel": ("acc", "utcTimeMillis", ("AccelXMps2", "AccelYMps2", "AccelZMps2"), (), ()),
-    "UncalAccel": (
-        "acc",
-        "utcTimeMillis",
-        ("UncalAccelXMps2", "UncalAccelYMps2", "UncalAccelZMps2"),
-        ("BiasXMps2", "BiasYMps2", "BiasZMps2"),
-        (),
-    ),
-    "Gyro": (
-        "gyr",
-        "utcTimeMillis",
-        ("GyroXRadPerSec", "GyroYRadPerSec", "GyroZRadPerSec"),
-        (),
-        (),
-    ),
-    "UncalGyro": (
-        "gyr",
-        "utcTimeMillis",
-        ("UncalGyroXRadPerSec", "UncalGyroYRadPerSec", "UncalGyroZRadPerSec"),
-        ("DriftXRadPerSec", "DriftYRadPerSec", "DriftZRadPerSec"),
-        (),
-    ),
-    "Mag": ("mag", "utcTimeMillis", ("MagXMicroT", "MagYMicroT", "MagZMicroT"), (), ()),
-    "UncalMag": (
-        "mag",
-        "utcTimeMillis",
-        ("UncalMagXMicroT", "UncalMagYMicroT", "UncalMagZMicroT"),
-        ("BiasXMicroT", "BiasYMicroT", "BiasZMicroT"),
-        (),
-    ),
-    "OrientationDeg": ("ori", "utcTimeMillis", ("yawDeg", "rollDeg", "pitchDeg"), (), ()),
-    "Fix": (
+class Record(NamedTuple):
+    """The columns a canonical record type is read from (names as in its header line)."""
+
+    stream: str
+    values: tuple[str, ...]  # required value columns
+    minus: tuple[str, ...] = ()  # subtracted from the values (bias, drift)
+    optional: tuple[str, ...] = ()
+    time: str = "utcTimeMillis"
+
+    @property
+    def used(self) -> tuple[str, ...]:
+        """Columns a row of this type must carry: time, values, subtracted columns."""
+        return (self.time, *self.values, *self.minus)
+
+
+def _xyz(prefix: str, unit: str) -> tuple[str, ...]:
+    """``(<prefix>X<unit>, <prefix>Y<unit>, <prefix>Z<unit>)``: GnssLogger's axis columns."""
+    return tuple(f"{prefix}{axis}{unit}" for axis in "XYZ")
+
+
+#: record type -> the columns it is read from
+RECORDS: dict[str, Record] = {
+    "Accel": Record("acc", _xyz("Accel", "Mps2")),
+    "UncalAccel": Record("acc", _xyz("UncalAccel", "Mps2"), _xyz("Bias", "Mps2")),
+    "Gyro": Record("gyr", _xyz("Gyro", "RadPerSec")),
+    "UncalGyro": Record("gyr", _xyz("UncalGyro", "RadPerSec"), _xyz("Drift", "RadPerSec")),
+    "Mag": Record("mag", _xyz("Mag", "MicroT")),
+    "UncalMag": Record("mag", _xyz("UncalMag", "MicroT"), _xyz("Bias", "MicroT")),
+    "OrientationDeg": Record("ori", ("yawDeg", "rollDeg", "pitchDeg")),
+    "Fix": Record(
         "gps",
-        "UnixTimeMillis",
         ("LatitudeDegrees", "LongitudeDegrees"),
-        (),
-        ("AltitudeMeters", "AccuracyMeters", "Provider"),
+        optional=("AltitudeMeters", "AccuracyMeters", "Provider"),
+        time="UnixTimeMillis",
     ),
 }
 #: preferred record type first, per stream
@@ -101,6 +89,10 @@ PREFERENCE: dict[str, tuple[str, ...]] = {
     "gps": ("Fix",),
 }
 N_SLOTS = 6  # value slots: 3 required + 3 subtracted, or lat lon + alt accuracy
+#: the numeric optional columns of a fix, in the value slots after latitude and longitude
+FIX_NUMBERS = ("AltitudeMeters", "AccuracyMeters")
+
+Layout = dict[str, int | None]
 
 
 def parse_headers(header_lines: list[str]) -> dict[str, list[str]]:
@@ -125,121 +117,117 @@ def _column_index(columns: list[str], name: str) -> int | None:
         return None
 
 
-def _layouts(headers: dict[str, list[str]]) -> dict[str, dict[str, int | None]]:
+def _layouts(headers: dict[str, list[str]]) -> dict[str, Layout]:
     """Field positions of the columns each canonical record type uses (None: not in header)."""
-    out: dict[str, dict[str, int | None]] = {}
-    for rtype, (_, tcol, req, sub, opt) in RECORDS.items():
+    out: dict[str, Layout] = {}
+    for rtype, rec in RECORDS.items():
         if rtype not in headers:
             continue
         cols = headers[rtype]
-        out[rtype] = {name: _column_index(cols, name) for name in (tcol, *req, *sub, *opt)}
+        out[rtype] = {name: _column_index(cols, name) for name in (*rec.used, *rec.optional)}
     return out
 
 
-def _parsed(lines: pl.LazyFrame, layouts: dict[str, dict[str, int | None]], known: set[str]):
-    """Split, select by header layout, cast and classify every non-comment line (lazy)."""
-    f = pl.col("text").str.split(",")
+def _slot_columns(rtype: str) -> tuple[str, ...]:
+    """The columns of ``rtype`` in the value slots ``s0``, ``s1``, ... (text) in order."""
+    rec = RECORDS[rtype]
+    return (*rec.values, *FIX_NUMBERS) if rtype == "Fix" else (*rec.values, *rec.minus)
+
+
+def _selected_fields(parts: pl.Expr, layouts: dict[str, Layout]) -> list[pl.Expr]:
+    """Per row, by its record type's layout: ``t_str``, slots ``s0..s5``, ``provider``, ``need``
+    (fields the row must have) and ``missing_layout`` (its header lacks a used column)."""
     rtype = pl.col("rtype")
-
-    def field(pos: int | None) -> pl.Expr:
-        if pos is None:
-            return pl.lit(None, dtype=pl.String)
-        return f.list.get(pos, null_on_oob=True).str.strip_chars()
-
     t_expr = pl.lit(None, dtype=pl.String)
     slots = [pl.lit(None, dtype=pl.String)] * N_SLOTS
     provider = pl.lit(None, dtype=pl.String)
-    need = pl.lit(None, dtype=pl.Int32)  # number of fields the row must have
+    need = pl.lit(None, dtype=pl.Int32)
     missing_layout = pl.lit(False)
     for name, lay in layouts.items():
-        _, tcol, req, sub, opt = RECORDS[name]
-        used = [c for c in (tcol, *req, *sub) if lay[c] is not None]
+        rec = RECORDS[name]
         is_t = rtype == name
-        if any(lay[c] is None for c in (tcol, *req, *sub)):
+        if any(lay[c] is None for c in rec.used):
             missing_layout = missing_layout | is_t
-        t_expr = pl.when(is_t).then(field(lay[tcol])).otherwise(t_expr)
-        value_cols = (*req, *sub) if name != "Fix" else (*req, "AltitudeMeters", "AccuracyMeters")
-        for i, c in enumerate(value_cols):
-            slots[i] = pl.when(is_t).then(field(lay.get(c))).otherwise(slots[i])
+        t_expr = pl.when(is_t).then(parsing.field_at(parts, lay[rec.time])).otherwise(t_expr)
+        for i, c in enumerate(_slot_columns(name)):
+            slots[i] = pl.when(is_t).then(parsing.field_at(parts, lay.get(c))).otherwise(slots[i])
         if name == "Fix":
-            provider = pl.when(is_t).then(field(lay.get("Provider"))).otherwise(provider)
-        top = max((lay[c] for c in used), default=0)
+            provider = (
+                pl.when(is_t).then(parsing.field_at(parts, lay.get("Provider"))).otherwise(provider)
+            )
+        top = max((lay[c] for c in rec.used if lay[c] is not None), default=0)
         need = pl.when(is_t).then(pl.lit(top + 1, dtype=pl.Int32)).otherwise(need)
-
-    lf = lines.with_columns(
-        f.list.len().alias("n"),
-        f.list.get(0, null_on_oob=True).str.strip_chars().alias("rtype"),
-        (pl.col("text").is_null() | (pl.col("text").str.strip_chars() == "")).alias("blank"),
-        pl.col("text").str.starts_with("#").fill_null(False).alias("comment"),
-    )
-    lf = lf.with_columns(
+    return [
         t_expr.alias("t_str"),
         *[s.alias(f"s{i}") for i, s in enumerate(slots)],
         provider.alias("provider"),
         need.alias("need"),
         missing_layout.alias("missing_layout"),
-    ).with_columns(
-        pl.col("t_str").cast(pl.Float64, strict=False).alias("t"),
-        *[pl.col(f"s{i}").cast(pl.Float64, strict=False).alias(f"v{i}") for i in range(N_SLOTS)],
-    )
-    n_required = {name: len(RECORDS[name][2]) + len(RECORDS[name][3]) for name in layouts}
+    ]
+
+
+def _value_flags(layouts: dict[str, Layout]) -> tuple[pl.Expr, pl.Expr]:
+    """``(empty_required, bad_number)``: a required value field is empty; a number does not
+    parse (required and subtracted values, and a fix's altitude and accuracy)."""
     empty_required = pl.lit(False)
     bad_number = pl.lit(False)
     for name in layouts:
-        k = n_required[name]
-        is_t = rtype == name
-        empty_required = empty_required | (
-            is_t & pl.any_horizontal([pl.col(f"s{i}").fill_null("") == "" for i in range(k)])
-        )
-        n_slots = k + (2 if name == "Fix" else 0)
+        rec = RECORDS[name]
+        k = len(rec.values) + len(rec.minus)
+        is_t = pl.col("rtype") == name
+        empty_required = empty_required | (is_t & parsing.any_empty([f"s{i}" for i in range(k)]))
+        n_slots = k + (len(FIX_NUMBERS) if name == "Fix" else 0)
         bad_number = bad_number | (
-            is_t
-            & pl.any_horizontal(
-                [
-                    pl.col(f"v{i}").is_null() & (pl.col(f"s{i}").fill_null("") != "")
-                    for i in range(n_slots)
-                ]
-            )
+            is_t & parsing.any_unparsed([(f"v{i}", f"s{i}") for i in range(n_slots)])
         )
+    return empty_required, bad_number
+
+
+def _parsed(lines: pl.LazyFrame, layouts: dict[str, Layout], known: set[str]) -> pl.LazyFrame:
+    """Split, select by header layout, cast and classify every non-comment line (lazy)."""
+    f = pl.col("text").str.split(",")
+    rtype = pl.col("rtype")
+    lf = (
+        lines.with_columns(
+            f.list.len().alias("n"),
+            parsing.field_at(f, 0).alias("rtype"),
+            parsing.blank_line().alias("blank"),
+            parsing.comment_line().alias("comment"),
+        )
+        .with_columns(*_selected_fields(f, layouts))
+        .with_columns(
+            pl.col("t_str").cast(pl.Float64, strict=False).alias("t"),
+            *[
+                pl.col(f"s{i}").cast(pl.Float64, strict=False).alias(f"v{i}")
+                for i in range(N_SLOTS)
+            ],
+        )
+    )
+    empty_required, bad_number = _value_flags(layouts)
     canonical = rtype.is_in(list(RECORDS))
-    reason = (
-        pl.when(pl.col("blank") | pl.col("comment"))
-        .then(pl.lit(None, dtype=pl.String))
-        .when(pl.col("bad") | (pl.col("n") < 2) | (rtype == ""))
-        .then(pl.lit("malformed"))
-        .when(canonical & ~rtype.is_in(list(layouts)))
-        .then(pl.lit("no_header"))
-        .when(rtype.is_in(sorted(known - set(RECORDS))))
-        .then(pl.lit(None, dtype=pl.String))
-        .when(~canonical & rtype.str.contains(TAG_PATTERN))
-        .then(pl.lit("unknown_tag"))
-        .when(~canonical)
-        .then(pl.lit("malformed"))
-        .when(pl.col("missing_layout"))
-        .then(pl.lit("bad_header"))
-        .when(pl.col("n") < pl.col("need"))
-        .then(pl.lit("field_count"))
-        .when(pl.col("t").is_null() | ~pl.col("t").is_finite() | (pl.col("t") < 0))
-        .then(pl.lit("bad_timestamp"))
-        .when(empty_required)
-        .then(pl.lit("missing_value"))
-        .when(bad_number)
-        .then(pl.lit("bad_number"))
-        .otherwise(pl.lit(None, dtype=pl.String))
+    reason = parsing.first_reason(
+        [
+            (pl.col("blank") | pl.col("comment"), None),
+            (pl.col("bad") | (pl.col("n") < 2) | (rtype == ""), "malformed"),
+            (canonical & ~rtype.is_in(list(layouts)), "no_header"),
+            (rtype.is_in(sorted(known - set(RECORDS))), None),
+            (~canonical & rtype.str.contains(parsing.TAG_PATTERN), "unknown_tag"),
+            (~canonical, "malformed"),
+            (pl.col("missing_layout"), "bad_header"),
+            (pl.col("n") < pl.col("need"), "field_count"),
+            (parsing.bad_timestamp(), "bad_timestamp"),
+            (empty_required, "missing_value"),
+            (bad_number, "bad_number"),
+        ]
     )
-    return (
-        lf.with_columns(reason.alias("reason"))
-        .filter(~pl.col("blank") & ~pl.col("comment"))
-        .select(
-            "line",
-            pl.col("rtype").cast(pl.Categorical),
-            "t",
-            *[f"v{i}" for i in range(N_SLOTS)],
-            "provider",
-            "reason",
-            pl.when(pl.col("reason").is_not_null()).then(pl.col("text")).alias("text"),
-        )
-    )
+    columns = [
+        "line",
+        pl.col("rtype").cast(pl.Categorical),
+        "t",
+        *[f"v{i}" for i in range(N_SLOTS)],
+        "provider",
+    ]
+    return parsing.kept_rows(lf, reason, parsing.data_line(), columns)
 
 
 def _stream_frame(stream: str, rtype: str, rows: pl.DataFrame) -> pl.DataFrame:
@@ -247,15 +235,10 @@ def _stream_frame(stream: str, rtype: str, rows: pl.DataFrame) -> pl.DataFrame:
     sel = rows.filter(pl.col("rtype") == rtype)
     base = [pl.col("line"), pl.col("t").alias("t_raw")]
     if stream in ("acc", "gyr", "mag"):
-        names = {
-            "acc": ("ax_mps2", "ay_mps2", "az_mps2"),
-            "gyr": ("gx_rad_s", "gy_rad_s", "gz_rad_s"),
-            "mag": ("mx_uT", "my_uT", "mz_uT"),
-        }[stream]
-        has_bias = bool(RECORDS[rtype][3])
+        has_bias = bool(RECORDS[rtype].minus)
         vals = [
             (pl.col(f"v{i}") - pl.col(f"v{i + 3}") if has_bias else pl.col(f"v{i}")).alias(n)
-            for i, n in enumerate(names)
+            for i, n in enumerate(REQUIRED_VALUES[stream])
         ]
         return conform(stream, sel.select(*base, *vals))
     if stream == "gps":
@@ -276,12 +259,22 @@ def _stream_frame(stream: str, rtype: str, rows: pl.DataFrame) -> pl.DataFrame:
     return conform(
         stream,
         sel.select(*base).with_columns(
-            pl.Series("qw", q[:, 0]),
-            pl.Series("qx", q[:, 1]),
-            pl.Series("qy", q[:, 2]),
-            pl.Series("qz", q[:, 3]),
+            pl.Series(c, q[:, i]) for i, c in enumerate(REQUIRED_VALUES["ori"])
         ),
     )
+
+
+def _streams(good: pl.DataFrame, counts: dict[str, int]) -> tuple[dict, dict[str, str]]:
+    """The streams present, each from its preferred record type, and their sources."""
+    streams: dict[str, pl.DataFrame] = {}
+    sources: dict[str, str] = {}
+    for stream in STREAMS:
+        for rtype in PREFERENCE[stream]:
+            if counts.get(rtype):
+                streams[stream] = _stream_frame(stream, rtype, good)
+                sources[stream] = rtype + (" minus bias" if RECORDS[rtype].minus else "")
+                break
+    return streams, sources
 
 
 def read_gnsslogger(path: str | Path) -> ParsedLog:
@@ -290,7 +283,8 @@ def read_gnsslogger(path: str | Path) -> ParsedLog:
     Parameters
     ----------
     path : path
-        The log; never modified.
+        The log; never modified. Its header lines (``# Type,col,...``) are read first: they
+        name the columns of every record type (see the module's description).
 
     Returns
     -------
@@ -299,61 +293,30 @@ def read_gnsslogger(path: str | Path) -> ParsedLog:
         lines, and counts (``info``: record types, header columns used, sources).
     """
     path = Path(path)
-    check_text(path)
-    with plain_text(path) as p:
-        lines = scan_lines(p)
+    with parsing.log_lines(path) as log:
         header_rows = (
-            lines.filter(pl.col("text").str.starts_with("#"))
+            log.lines.filter(pl.col("text").str.starts_with("#"))
             .select("text")
             .collect(engine="streaming")["text"]
         )
         headers = parse_headers(header_rows.to_list())
-        layouts = _layouts(headers)
-        n_lines, n_comments = (
-            lines.select(pl.len(), pl.col("text").str.starts_with("#").sum())
-            .collect(engine="streaming")
-            .row(0)
-        )
-        rows = _parsed(lines, layouts, set(headers)).collect(engine="streaming")
-        complete = ends_with_newline(p)
+        n_lines, n_comments = log.count()
+        rows = log.rows(_parsed(log.lines, _layouts(headers), set(headers)))
     if not headers:
         raise LogError(
             f"{path}: no GnssLogger header lines ('# Fix,Provider,...', '# Accel,...'): "
             "cannot name the columns"
         )
-    rows = mark_truncated_last_line(rows, complete)
     good = rows.filter(pl.col("reason").is_null())
-    counts = {
-        str(r["rtype"]): int(r["len"])
-        for r in good.group_by("rtype").len().sort("rtype").iter_rows(named=True)
-    }
-    streams: dict[str, pl.DataFrame] = {}
-    sources: dict[str, str] = {}
-    for stream in STREAMS:
-        for rtype in PREFERENCE[stream]:
-            if counts.get(rtype):
-                streams[stream] = _stream_frame(stream, rtype, good)
-                sources[stream] = rtype + (" minus bias" if RECORDS[rtype][3] else "")
-                break
-        else:
-            streams[stream] = empty_stream(stream)
-    streams, time_info = add_time(streams, TIME_UNIT_S)
-    bad = rows.filter(pl.col("reason").is_not_null())
-    unread = rejected_frame(bad.with_columns(pl.col("rtype").cast(pl.String).alias("stream")))
-    unknown = bad.filter(pl.col("reason") == "unknown_tag").group_by("rtype").len().sort("rtype")
+    counts = parsing.row_counts(good, "rtype")
+    streams, sources = _streams(good, counts)
+    unread = rejected_frame(rows.filter(pl.col("reason").is_not_null()), stream_col="rtype")
     info = {
-        "format": "gnsslogger",
-        "lines": int(n_lines),
-        "blank_lines": int(n_lines - n_comments - rows.height),
-        "comment_lines": int(n_comments),
+        "lines": n_lines,
+        "blank_lines": n_lines - n_comments - rows.height,
+        "comment_lines": n_comments,
         "tag_counts": counts,
-        "unknown_tags": {str(r["rtype"]): int(r["len"]) for r in unknown.iter_rows(named=True)},
-        "unread_by_reason": {
-            r["reason"]: int(r["len"])
-            for r in unread.group_by("reason").len().sort("reason").iter_rows(named=True)
-        },
         "sources": sources,
         "header_types": sorted(headers),
-        **time_info,
     }
-    return ParsedLog(path, "gnsslogger", streams, unread, info)
+    return parsing.parsed_log(path, "gnsslogger", streams, unread, TIME_UNIT_S, info)

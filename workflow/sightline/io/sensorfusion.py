@@ -27,16 +27,14 @@ from pathlib import Path
 
 import polars as pl
 
+from sightline.io import parsing
 from sightline.io.canonical import (
-    STREAMS,
     UNIX_TIME_MIN_S,
+    VALUE_COLUMNS,
     ParsedLog,
-    add_time,
     conform,
-    empty_stream,
     rejected_frame,
 )
-from sightline.io.lines import check_text, ends_with_newline, plain_text, scan_lines
 
 #: tag -> (stream, number of values)
 CANONICAL_TAGS: dict[str, tuple[str, int]] = {
@@ -67,34 +65,21 @@ NUMERIC_POSITIONS: dict[str, tuple[int, ...]] = {
 }
 N_VALUES = 6
 TIME_UNIT_S = 1e-3
-TAG_PATTERN = r"^[A-Za-z][A-Za-z0-9_]*$"
-
-VALUE_NAMES: dict[str, tuple[str, ...]] = {
-    "acc": ("ax_mps2", "ay_mps2", "az_mps2"),
-    "gyr": ("gx_rad_s", "gy_rad_s", "gz_rad_s"),
-    "mag": ("mx_uT", "my_uT", "mz_uT"),
-    "gps": ("lat_deg", "lon_deg", "alt_m"),
-    "ori": ("qw", "qx", "qy", "qz"),
-}
 
 
 def _parsed(lines: pl.LazyFrame) -> pl.LazyFrame:
     """Split, cast and classify every line (lazy; vectorised)."""
     known = {**{t: k for t, (_, k) in CANONICAL_TAGS.items()}, **OTHER_TAGS}
     f = pl.col("text").str.split("\t")
-    stripped = pl.col("text").str.strip_chars()
     lf = lines.with_columns(
         f.list.len().alias("n"),
-        f.list.get(0, null_on_oob=True).str.strip_chars().alias("t_str"),
-        f.list.get(1, null_on_oob=True).str.strip_chars().alias("tag"),
+        parsing.field_at(f, 0).alias("t_str"),
+        parsing.field_at(f, 1).alias("tag"),
         *[
-            f.list.get(2 + i, null_on_oob=True)
-            .str.strip_chars()
-            .cast(pl.Float64, strict=False)
-            .alias(f"v{i}")
+            parsing.field_at(f, 2 + i).cast(pl.Float64, strict=False).alias(f"v{i}")
             for i in range(N_VALUES)
         ],
-        (pl.col("text").is_null() | (stripped == "")).alias("blank"),
+        parsing.blank_line().alias("blank"),
     ).with_columns(
         pl.col("t_str").cast(pl.Float64, strict=False).alias("t"),
         pl.col("tag").replace_strict(known, default=None, return_dtype=pl.Int32).alias("k"),
@@ -103,55 +88,75 @@ def _parsed(lines: pl.LazyFrame) -> pl.LazyFrame:
     for tag, positions in NUMERIC_POSITIONS.items():
         cond = pl.any_horizontal([pl.col(f"v{i}").is_null() for i in positions])
         missing_number = missing_number | ((pl.col("tag") == tag) & cond)
-    reason = (
-        pl.when(pl.col("blank"))
-        .then(pl.lit(None, dtype=pl.String))
-        .when(pl.col("bad") | (pl.col("n") < 2))
-        .then(pl.lit("malformed"))
-        .when(pl.col("k").is_null() & pl.col("tag").str.contains(TAG_PATTERN))
-        .then(
-            pl.when(pl.col("t").is_not_null())
-            .then(pl.lit("unknown_tag"))
-            .otherwise(pl.lit("malformed"))
-        )
-        .when(pl.col("k").is_null())
-        .then(pl.lit("malformed"))
-        .when(pl.col("t").is_null() | ~pl.col("t").is_finite() | (pl.col("t") < 0))
-        .then(pl.lit("bad_timestamp"))
-        .when(pl.col("n") != pl.col("k") + 2)
-        .then(pl.lit("field_count"))
-        .when(missing_number)
-        .then(pl.lit("bad_number"))
-        .otherwise(pl.lit(None, dtype=pl.String))
+    unknown = pl.col("k").is_null()
+    reason = parsing.first_reason(
+        [
+            (pl.col("blank"), None),
+            (pl.col("bad") | (pl.col("n") < 2), "malformed"),
+            (
+                unknown
+                & pl.col("tag").str.contains(parsing.TAG_PATTERN)
+                & pl.col("t").is_not_null(),
+                "unknown_tag",
+            ),
+            (unknown, "malformed"),
+            (parsing.bad_timestamp(), "bad_timestamp"),
+            (pl.col("n") != pl.col("k") + 2, "field_count"),
+            (missing_number, "bad_number"),
+        ]
     )
-    return (
-        lf.with_columns(reason.alias("reason"))
-        .filter(~pl.col("blank"))
+    columns = ["line", pl.col("tag").cast(pl.Categorical), "t", *[f"v{i}" for i in range(N_VALUES)]]
+    return parsing.kept_rows(lf, reason, ~pl.col("blank"), columns)
+
+
+def _tag_frame(rows: pl.DataFrame, tag: str, stream: str, values: list[pl.Expr]) -> pl.DataFrame:
+    """Canonical frame of ``stream`` from the accepted rows of ``tag`` (values named)."""
+    names = tuple(VALUE_COLUMNS[stream])
+    return conform(
+        stream,
+        rows.lazy()
+        .filter(pl.col("reason").is_null() & (pl.col("tag") == tag))
         .select(
             "line",
-            pl.col("tag").cast(pl.Categorical),
-            "t",
-            *[f"v{i}" for i in range(N_VALUES)],
-            "reason",
-            pl.when(pl.col("reason").is_not_null()).then(pl.col("text")).alias("text"),
+            pl.col("t").alias("t_raw"),
+            *[v.alias(n) for v, n in zip(values, names, strict=False)],
         )
+        .collect(),
     )
 
 
-def mark_truncated_last_line(rows: pl.DataFrame, ends_with_newline: bool) -> pl.DataFrame:
-    """Re-label a rejected last line as ``truncated_last_line`` when the file ends mid-line."""
-    if rows.height == 0 or ends_with_newline:
-        return rows
-    last = rows["line"].max()
-    return rows.with_columns(
-        pl.when(
-            (pl.col("line") == last)
-            & pl.col("reason").is_in(["malformed", "field_count", "bad_number", "bad_timestamp"])
-        )
-        .then(pl.lit("truncated_last_line"))
-        .otherwise(pl.col("reason"))
-        .alias("reason")
-    )
+def _streams(
+    rows: pl.DataFrame, tag_counts: dict[str, int]
+) -> tuple[dict[str, pl.DataFrame], dict[str, str]]:
+    """The canonical streams and the tag each came from (``RAWGYR minus bias``: a fallback)."""
+    streams: dict[str, pl.DataFrame] = {}
+    sources: dict[str, str] = {}
+    for tag, (stream, k) in CANONICAL_TAGS.items():
+        streams[stream] = _tag_frame(rows, tag, stream, [pl.col(f"v{i}") for i in range(k)])
+        if streams[stream].height:
+            sources[stream] = tag
+    for tag, stream in FALLBACK_TAGS.items():
+        if streams[stream].height or not tag_counts.get(tag):
+            continue
+        minus_bias = [pl.col(f"v{i}") - pl.col(f"v{i + 3}") for i in range(3)]
+        streams[stream] = _tag_frame(rows, tag, stream, minus_bias)
+        sources[stream] = f"{tag} minus bias"
+    return streams, sources
+
+
+def _other_time_bases(rows: pl.DataFrame) -> dict[str, dict[str, int]]:
+    """Rows per non-canonical tag on Unix and on since-boot time."""
+    unix = pl.col("t") * TIME_UNIT_S > UNIX_TIME_MIN_S
+    return {
+        str(r["tag"]): {"unix": int(r["unix"]), "boot": int(r["boot"])}
+        for r in rows.lazy()
+        .filter(pl.col("reason").is_null() & ~pl.col("tag").is_in(list(CANONICAL_TAGS)))
+        .group_by("tag")
+        .agg(unix.sum().alias("unix"), (~unix).sum().alias("boot"))
+        .sort("tag")
+        .collect()
+        .iter_rows(named=True)
+    }
 
 
 def read_sensorfusion(path: str | Path) -> ParsedLog:
@@ -169,93 +174,20 @@ def read_sensorfusion(path: str | Path) -> ParsedLog:
         the rejected lines, and counts (``info``).
     """
     path = Path(path)
-    check_text(path)
-    with plain_text(path) as p:
-        lines = scan_lines(p)
-        n_lines = lines.select(pl.len()).collect(engine="streaming").item()
-        rows = _parsed(lines).collect(engine="streaming")
-        complete = ends_with_newline(p)
-    rows = mark_truncated_last_line(rows, complete)
-    ok = pl.col("reason").is_null()
+    with parsing.log_lines(path) as log:
+        n_lines, _ = log.count(comments=False)
+        rows = log.rows(_parsed(log.lines))
     # lazy selections of the parsed rows: no full copy of the accepted rows is made
-    tag_counts = {
-        str(r["tag"]): int(r["len"])
-        for r in rows.lazy()
-        .filter(ok)
-        .group_by("tag")
-        .len()
-        .sort("tag")
-        .collect()
-        .iter_rows(named=True)
-    }
-    streams: dict[str, pl.DataFrame] = {}
-    sources: dict[str, str] = {}
-    for tag, (stream, k) in CANONICAL_TAGS.items():
-        names = VALUE_NAMES[stream]
-        streams[stream] = conform(
-            stream,
-            rows.lazy()
-            .filter(ok & (pl.col("tag") == tag))
-            .select(
-                "line",
-                pl.col("t").alias("t_raw"),
-                *[pl.col(f"v{i}").alias(names[i]) for i in range(k)],
-            )
-            .collect(),
-        )
-        if streams[stream].height:
-            sources[stream] = tag
-    for tag, stream in FALLBACK_TAGS.items():
-        if streams[stream].height or not tag_counts.get(tag):
-            continue
-        names = VALUE_NAMES[stream]
-        streams[stream] = conform(
-            stream,
-            rows.lazy()
-            .filter(ok & (pl.col("tag") == tag))
-            .select(
-                "line",
-                pl.col("t").alias("t_raw"),
-                *[(pl.col(f"v{i}") - pl.col(f"v{i + 3}")).alias(names[i]) for i in range(3)],
-            )
-            .collect(),
-        )
-        sources[stream] = f"{tag} minus bias"
-    streams = {s: streams.get(s, empty_stream(s)) for s in STREAMS}
-    streams, time_info = add_time(streams, TIME_UNIT_S)
-    unix = pl.col("t") * TIME_UNIT_S > UNIX_TIME_MIN_S
-    other_bases = {
-        str(r["tag"]): {"unix": int(r["unix"]), "boot": int(r["boot"])}
-        for r in rows.lazy()
-        .filter(ok & ~pl.col("tag").is_in(list(CANONICAL_TAGS)))
-        .group_by("tag")
-        .agg(unix.sum().alias("unix"), (~unix).sum().alias("boot"))
-        .sort("tag")
-        .collect()
-        .iter_rows(named=True)
-    }
-    bad = rows.filter(pl.col("reason").is_not_null())
-    n_rows = rows.height
-    del rows
-    unread = rejected_frame(bad.with_columns(pl.col("tag").cast(pl.String).alias("stream")))
-    unknown = bad.filter(pl.col("reason") == "unknown_tag").group_by("tag").len().sort("tag")
+    tag_counts = parsing.row_counts(rows.lazy().filter(pl.col("reason").is_null()), "tag")
+    streams, sources = _streams(rows, tag_counts)
     info = {
-        "format": "sensorfusion",
-        "lines": int(n_lines),
-        "blank_lines": int(n_lines - n_rows),
+        "lines": n_lines,
+        "blank_lines": n_lines - rows.height,
         "comment_lines": 0,
         "tag_counts": tag_counts,
-        "unknown_tags": {str(r["tag"]): int(r["len"]) for r in unknown.iter_rows(named=True)},
-        "unread_by_reason": _count_reasons(unread),
         "sources": sources,
-        "other_time_bases": other_bases,
-        **time_info,
+        "other_time_bases": _other_time_bases(rows),
     }
-    return ParsedLog(path, "sensorfusion", streams, unread, info)
-
-
-def _count_reasons(unread: pl.DataFrame) -> dict[str, int]:
-    return {
-        r["reason"]: int(r["len"])
-        for r in unread.group_by("reason").len().sort("reason").iter_rows(named=True)
-    }
+    unread = rejected_frame(rows.filter(pl.col("reason").is_not_null()), stream_col="tag")
+    del rows
+    return parsing.parsed_log(path, "sensorfusion", streams, unread, TIME_UNIT_S, info)

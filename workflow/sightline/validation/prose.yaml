@@ -13,9 +13,11 @@ page:
   not_usable: NOT usable
   problem: "Problem: {text}"
   warning: "Warning: {text}"
+  # {time[...]}, {gps[...]}, {nan_policy}: fields of validation.json; {window}: time.window_s
   time: >-
-    Time base {base} ({unit_s} s per unit); t_s = 0 at raw stamp {t0_raw}; window_s {window};
-    log spans {start:.3f} .. {end:.3f} s. GPS fixes: {fixes} ({by_provider}). {nan_policy}.
+    Time base {time[base]} ({time[unit_s]} s per unit); t_s = 0 at raw stamp {time[t0_raw]};
+    window_s {window}; log spans {time[log_span_s][0]:.3f} .. {time[log_span_s][1]:.3f} s.
+    GPS fixes: {gps[fixes]} ({gps[by_provider]}). {nan_policy}.
   whole_log: whole log
   tables:
     streams:

@@ -103,37 +103,18 @@ def page_title(session: str, observer: str) -> str:
 
 
 def page_notes(report: Mapping[str, Any]) -> list[str]:
-    """Notes of the validation page: the verdict, every problem and warning, the time base."""
+    """Notes of the validation page: the verdict, every problem and warning, the time base.
+
+    The sentences (``validation/prose.yaml``, ``page.*``) take their values from ``report``.
+    """
     verdict = prose("validation", "page.usable" if report["usable"] else "page.not_usable")
-    notes = [
-        prose(
-            "validation",
-            "page.verdict",
-            source=report["source"],
-            format=report["format"],
-            kind=report["kind"],
-            verdict=verdict,
-        )
+    window = report["time"]["window_s"] or prose("validation", "page.whole_log")
+    return [
+        prose("validation", "page.verdict", verdict=verdict, **report),
+        *[prose("validation", "page.problem", text=p) for p in report["problems"]],
+        *[prose("validation", "page.warning", text=w) for w in report["warnings"]],
+        prose("validation", "page.time", window=window, **report),
     ]
-    notes += [prose("validation", "page.problem", text=p) for p in report["problems"]]
-    notes += [prose("validation", "page.warning", text=w) for w in report["warnings"]]
-    t = report["time"]
-    notes.append(
-        prose(
-            "validation",
-            "page.time",
-            base=t["base"],
-            unit_s=t["unit_s"],
-            t0_raw=t["t0_raw"],
-            window=t["window_s"] or prose("validation", "page.whole_log"),
-            start=t["log_span_s"][0],
-            end=t["log_span_s"][1],
-            fixes=report["gps"]["fixes"],
-            by_provider=report["gps"]["by_provider"],
-            nan_policy=report["nan_policy"],
-        )
-    )
-    return notes
 
 
 def page_tables(tables: Mapping[str, pl.DataFrame]) -> list[GT]:

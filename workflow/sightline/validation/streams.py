@@ -62,6 +62,7 @@ from sightline.io.canonical import (
     VALUE_COLUMNS,
     empty_rejected,
 )
+from sightline.io.parsing import row_counts
 from sightline.report.prose import prose
 from sightline.validation.clocks import check_clocks, span
 from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
@@ -128,11 +129,7 @@ def _rows(stream: str, df: pl.DataFrame, reason: str, action: str) -> pl.DataFra
 
 
 def _reason_counts(rej: pl.DataFrame, action: str) -> dict[str, int]:
-    sel = rej.filter(pl.col("action") == action)
-    return {
-        r["reason"]: int(r["len"])
-        for r in sel.group_by("reason").len().sort("reason").iter_rows(named=True)
-    }
+    return row_counts(rej.filter(pl.col("action") == action), "reason")
 
 
 def _base_mask(df: pl.DataFrame, unit_s: float, base: str) -> pl.Series:
@@ -465,16 +462,6 @@ def _gps_summary(gps: pl.DataFrame, win: Sequence[float] | None) -> dict[str, An
     }
 
 
-def _counts_by_action_reason(rej: pl.DataFrame) -> dict[str, int]:
-    return {
-        f"{r['action']}:{r['reason']}": int(r["len"])
-        for r in rej.group_by("action", "reason")
-        .len()
-        .sort("action", "reason")
-        .iter_rows(named=True)
-    }
-
-
 def validate_streams(
     streams: Mapping[str, pl.DataFrame],
     info: Mapping[str, Any],
@@ -564,7 +551,7 @@ def validate_streams(
         "streams": stream_report,
         "clock": clock,
         "gps": _gps_summary(clean["gps"], win),
-        "rejected_by_reason": _counts_by_action_reason(rej),
+        "rejected_by_reason": row_counts(rej, "action", "reason"),
         "nan_policy": prose("validation", "nan_policy"),
     }
     return ValidationResult(clean, rej, report, [f"{source}: {p}" for p in problems])
