@@ -5,19 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sightline.calibration.streams import (
-    CalibrationError,
-    apply_filter,
+from sightline.calibration import CalibrationError
+from sightline.calibration.filters import apply_filter, butterworth, fill_nan_last_valid
+from sightline.calibration.gyroscope import detect_still_span, gyro_bias
+from sightline.calibration.magnetometer import (
     apply_mag_calibration,
-    butterworth,
-    calibrate_streams,
-    detect_still_span,
-    fill_nan_last_valid,
     fit_ellipsoid,
-    gyro_bias,
     magnetometer_calibration,
-    time_grid,
 )
+from sightline.calibration.streams import calibrate_streams, time_grid
 
 PARAMS = {
     "resample_hz": None,

@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import polars as pl
 
-from sightline.adapters.calibration import COLUMNS
 from sightline.adapters.common import param, stage_log
+from sightline.calibration.streams import COLUMNS
 from sightline.errors import LogError
 from sightline.fusion import fuse
 from sightline.fusion.pointing import mean_position, orientation_columns, resolve_declination
