@@ -58,6 +58,22 @@ class Motion:
     pointing_axis: NDArray[np.float64]
 
 
+@dataclass(frozen=True)
+class Aim:
+    """An aimed phone's placement (ENU metres about the target).
+
+    Attributes
+    ----------
+    pos : (3,) the phone's nominal position (a walk's starting point)
+    target : (3,) the aimed point
+    axis : (3,) the device-frame axis that is aimed
+    """
+
+    pos: NDArray[np.float64]
+    target: NDArray[np.float64]
+    axis: NDArray[np.float64]
+
+
 def grid(duration_s: float) -> NDArray[np.float64]:
     """Dense time grid (N,) from 0 to ``duration_s`` inclusive at :data:`GRID_HZ`."""
     n = int(round(duration_s * GRID_HZ)) + 1
@@ -161,16 +177,12 @@ def _bump(t: NDArray[np.float64], t0: float, width: float) -> NDArray[np.float64
 
 
 def static_aim(
-    rng: np.random.Generator,
-    t: NDArray[np.float64],
-    pos: NDArray[np.float64],
-    target: NDArray[np.float64],
-    axis: NDArray[np.float64],
-    p: dict[str, Any],
+    rng: np.random.Generator, t: NDArray[np.float64], aim: Aim, p: dict[str, Any]
 ) -> Motion:
     """A phone on a tripod aimed at the target (portrait camera or flat top edge)."""
     n = t.size
-    q0, u = _aim_quaternions(pos, target, axis)
+    pos, axis = aim.pos, aim.axis
+    q0, u = _aim_quaternions(pos, aim.target, axis)
     roll = rng.normal(0.0, p["mount_tilt_sigma_deg"])
     q0 = quat.multiply(q0, _roll_about(axis, roll))  # mount roll about the aimed axis
     jitter = smooth_noise(rng, n, p["jitter_sigma_deg"], p["jitter_cutoff_hz"])
@@ -183,8 +195,8 @@ def static_aim(
     )
     qs = quat.multiply(q0[None], _rotvec_deg(jitter + touch))
     touched = (t < w) | (t > t[-1] - w)
-    aim = np.where(touched[:, None], np.nan, np.broadcast_to(u, (n, 3)))
-    return Motion(t, np.broadcast_to(pos, (n, 3)).copy(), quat.normalize(qs), aim, pos, axis)
+    aim_enu = np.where(touched[:, None], np.nan, np.broadcast_to(u, (n, 3)))
+    return Motion(t, np.broadcast_to(pos, (n, 3)).copy(), quat.normalize(qs), aim_enu, pos, axis)
 
 
 def _raise_blend(
@@ -202,45 +214,74 @@ def _raise_blend(
     return quat.slerp(q_rest, q_aim, w), w
 
 
-def handheld(
+def _hand_aim(
     rng: np.random.Generator,
     t: NDArray[np.float64],
-    pos: NDArray[np.float64],
-    target: NDArray[np.float64],
-    axis: NDArray[np.float64],
-    p: dict[str, Any],
+    pos_t: NDArray[np.float64],
+    aim: Aim,
+    hand: dict[str, Any],
+    sway_sigma_deg: float,
+    extra_deg: NDArray[np.float64] | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Orientation of a phone aimed by hand from ``pos_t`` (N, 3) at ``aim.target``.
+
+    The aim gets a roll about the aimed axis, slow sway (``sway_sigma_deg``), physiological
+    tremor and ``extra_deg`` (N, 3) rotation vectors (the walk's step tilt), and is blended
+    from a resting pose (chest height, tilted back ~50 deg) at the start and back at the end.
+
+    Returns
+    -------
+    q, w, u
+        Quaternions (N, 4), the blend weight (N,) (1 = fully aimed) and the unit directions
+        (N, 3) from the phone to the target.
+    """
+    n = t.size
+    q_aim, u = _aim_quaternions(pos_t, aim.target, aim.axis)
+    roll = rng.normal(0.0, hand["roll_sigma_deg"])
+    sway = smooth_noise(rng, n, sway_sigma_deg, hand["sway_cutoff_hz"])
+    tremor = smooth_noise(rng, n, hand["tremor_sigma_deg"], tuple(hand["tremor_band_hz"]))
+    wobble = sway + tremor if extra_deg is None else sway + tremor + extra_deg
+    q_aim = quat.multiply(
+        quat.multiply(q_aim, _roll_about(aim.axis, roll)[None]), _rotvec_deg(wobble)
+    )
+    # Before raising: the phone held at chest height, tilted back ~50 deg toward the user.
+    q_rest = quat.multiply(q_aim[0], _rotvec_deg(np.array([-50.0, 0.0, rng.normal(0, 10.0)])))
+    q, w = _raise_blend(t, q_aim, np.broadcast_to(q_rest, q_aim.shape), hand["raise_s"])
+    return q, w, u
+
+
+def _aimed_while_raised(w: NDArray[np.float64], u: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The aim directions (N, 3) where the phone is fully raised (w = 1), NaN elsewhere."""
+    return np.where((w >= 1.0 - 1e-12)[:, None], u, np.nan)
+
+
+def _lowered(w: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Position offset (N, 3) of the phone lowered 0.3 m while not raised (blend ``w``)."""
+    return (1.0 - w)[:, None] * np.array([0.0, 0.0, -0.3])
+
+
+def handheld(
+    rng: np.random.Generator, t: NDArray[np.float64], aim: Aim, p: dict[str, Any]
 ) -> Motion:
     """A standing user aiming the phone at the target by hand."""
     n = t.size
     sway_pos = smooth_noise(rng, n, p["position_sway_m"], p["position_cutoff_hz"])
-    pos_t = pos[None] + sway_pos
-    q_aim, u = _aim_quaternions(pos_t, target, axis)
-    roll = rng.normal(0.0, p["roll_sigma_deg"])
-    sway = smooth_noise(rng, n, p["sway_sigma_deg"], p["sway_cutoff_hz"])
-    tremor = smooth_noise(rng, n, p["tremor_sigma_deg"], tuple(p["tremor_band_hz"]))
-    q_aim = quat.multiply(
-        quat.multiply(q_aim, _roll_about(axis, roll)[None]), _rotvec_deg(sway + tremor)
-    )
-    # Before raising: the phone held at chest height, tilted back ~50 deg toward the user.
-    q_rest = quat.multiply(q_aim[0], _rotvec_deg(np.array([-50.0, 0.0, rng.normal(0, 10.0)])))
-    q, w = _raise_blend(t, q_aim, np.broadcast_to(q_rest, q_aim.shape), p["raise_s"])
-    lowered = (1.0 - w)[:, None] * np.array([0.0, 0.0, -0.3])
+    pos_t = aim.pos[None] + sway_pos
+    q, w, u = _hand_aim(rng, t, pos_t, aim, p, p["sway_sigma_deg"])
     towards = (1.0 - w)[:, None] * 0.2 * np.append(-u[:, :2], np.zeros((n, 1)), axis=1)
-    aim = np.where((w >= 1.0 - 1e-12)[:, None], u, np.nan)
-    return Motion(t, pos_t + lowered + towards, quat.normalize(q), aim, pos, axis)
+    pos_out = pos_t + _lowered(w) + towards
+    return Motion(t, pos_out, quat.normalize(q), _aimed_while_raised(w, u), aim.pos, aim.axis)
 
 
 def walk(
     rng: np.random.Generator,
     t: NDArray[np.float64],
-    start: NDArray[np.float64],
+    aim: Aim,
     toward: NDArray[np.float64],
-    target: NDArray[np.float64],
-    axis: NDArray[np.float64],
     p: dict[str, Any],
     hand: dict[str, Any],
 ) -> Motion:
-    """The dynamic test's observer A: walks from ``start`` toward ``toward`` and back.
+    """The dynamic test's observer A: walks from ``aim.pos`` toward ``toward`` and back.
 
     The phone is held in portrait with the camera on the target throughout. The walk covers
     ``turn_fraction`` of the way at a mean speed ``speed_mps`` with smooth starts and stops,
@@ -248,6 +289,7 @@ def walk(
     the end (the walk is sped up if the log is too short for the pauses and the trip).
     """
     n = t.size
+    start = aim.pos
     leg = (toward - start) * np.array([1.0, 1.0, 0.0])
     length = float(np.linalg.norm(leg)) * p["turn_fraction"]
     direction = leg / max(np.linalg.norm(leg), 1e-12)
@@ -271,10 +313,6 @@ def walk(
         + sway_l[:, None] * lateral[None]
         + hand_sway
     )
-    q_aim, u = _aim_quaternions(pos_t, target, axis)
-    roll = rng.normal(0.0, hand["roll_sigma_deg"])
-    sway = smooth_noise(rng, n, p["sway_sigma_deg"], hand["sway_cutoff_hz"])
-    tremor = smooth_noise(rng, n, hand["tremor_sigma_deg"], tuple(hand["tremor_band_hz"]))
     step = (
         gait[:, None]
         * p["step_tilt_deg"]
@@ -282,14 +320,9 @@ def walk(
             [np.sin(phase + 0.4), 0.5 * np.sin(0.5 * phase), np.sin(0.5 * phase + 1.0)], axis=-1
         )
     )
-    q_aim = quat.multiply(
-        quat.multiply(q_aim, _roll_about(axis, roll)[None]), _rotvec_deg(sway + tremor + step)
-    )
-    q_rest = quat.multiply(q_aim[0], _rotvec_deg(np.array([-50.0, 0.0, rng.normal(0, 10.0)])))
-    q, w = _raise_blend(t, q_aim, np.broadcast_to(q_rest, q_aim.shape), hand["raise_s"])
-    aim = np.where((w >= 1.0 - 1e-12)[:, None], u, np.nan)
-    lowered = (1.0 - w)[:, None] * np.array([0.0, 0.0, -0.3])
-    return Motion(t, pos_t + lowered, quat.normalize(q), aim, start, axis)
+    q, w, u = _hand_aim(rng, t, pos_t, aim, hand, p["sway_sigma_deg"], step)
+    aim_enu = _aimed_while_raised(w, u)
+    return Motion(t, pos_t + _lowered(w), quat.normalize(q), aim_enu, start, aim.axis)
 
 
 def sweep(rng: np.random.Generator, t: NDArray[np.float64], pos: NDArray[np.float64]) -> Motion:

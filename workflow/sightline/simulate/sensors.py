@@ -30,6 +30,8 @@ OMEGA_EARTH = 7.292115e-5
 G0 = 9.80665
 DEG_PER_HOUR = np.pi / 180.0 / 3600.0
 
+F64 = NDArray[np.float64]
+
 
 def normal_gravity(lat_deg: float, alt_m: float) -> float:
     """Magnitude of normal gravity (Somigliana, WGS-84, free-air corrected), m/s^2."""
@@ -45,7 +47,7 @@ def sample_instants(
     jitter_ms: float,
     drop_prob: float,
     start_s: float | None = None,
-) -> NDArray[np.float64]:
+) -> F64:
     """Sample instants (s from the log's start) of a stream with jitter and dropped samples.
 
     Intervals are ``1/rate`` plus Gaussian jitter (``jitter_ms``, clipped to +-40 %); with
@@ -65,7 +67,7 @@ def _interp(t_grid: NDArray, values: NDArray, t: NDArray) -> NDArray:
     return np.stack([np.interp(t, t_grid, values[:, j]) for j in range(values.shape[1])], axis=-1)
 
 
-def orientation_at(m: Motion, t: NDArray[np.float64]) -> NDArray[np.float64]:
+def orientation_at(m: Motion, t: F64) -> F64:
     """True orientation (len(t), 4) at arbitrary instants (normalised linear interpolation)."""
     q = m.q.copy()
     flip = np.concatenate([[False], np.sum(q[1:] * q[:-1], axis=-1) < 0])
@@ -73,14 +75,14 @@ def orientation_at(m: Motion, t: NDArray[np.float64]) -> NDArray[np.float64]:
     return quat.normalize(_interp(m.t_s, q * sign[:, None], t))
 
 
-def body_rate(m: Motion) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+def body_rate(m: Motion) -> tuple[F64, F64]:
     """Body angular rate (rad/s, device axes) at the grid midpoints: (t_mid (N-1,), w (N-1, 3))."""
     dq = quat.multiply(quat.conjugate(m.q[:-1]), m.q[1:])
     w = quat.to_rotvec(dq) * GRID_HZ
     return 0.5 * (m.t_s[1:] + m.t_s[:-1]), w
 
 
-def acceleration(m: Motion) -> NDArray[np.float64]:
+def acceleration(m: Motion) -> F64:
     """Kinematic acceleration (N, 3) of the phone in ENU, m/s^2 (central second differences)."""
     p = m.pos_enu_m
     a = np.zeros_like(p)
@@ -89,19 +91,40 @@ def acceleration(m: Motion) -> NDArray[np.float64]:
     return a
 
 
-def quantise(x: NDArray[np.float64], step: float) -> NDArray[np.float64]:
+def quantise(x: F64, step: float) -> F64:
     """Round to the sensor's output step (no rounding when ``step`` <= 0)."""
     return np.round(x / step) * step if step > 0 else x
+
+
+def to_device(m: Motion, t: F64, v_enu: F64) -> NDArray:
+    """ENU vectors in device axes at the instants ``t``: ``R(t)^T v`` (len(t), 3).
+
+    ``v_enu`` is one vector per instant (len(t), 3) or one vector (3,) for all of them.
+    """
+    r = quat.to_matrix(orientation_at(m, t))
+    return np.einsum("nji,j->ni" if np.ndim(v_enu) == 1 else "nji,nj->ni", r, v_enu)
+
+
+def reading(
+    rng: np.random.Generator,
+    true_dev: F64,
+    bias: F64,
+    sigma: float,
+    step: float,
+) -> F64:
+    """A sensor's output (N, 3): the true device-axes value + ``bias`` + white noise of std
+    ``sigma`` (one draw per value), quantised to ``step``."""
+    return quantise(true_dev + bias + rng.normal(0.0, sigma, true_dev.shape), step)
 
 
 @dataclass
 class ImuBiases:
     """The realised sensor errors of one recording (device axes)."""
 
-    acc_bias_mps2: NDArray[np.float64]
-    gyr_bias_rad_s: NDArray[np.float64]
-    hard_iron_uT: NDArray[np.float64]
-    soft_iron: NDArray[np.float64]
+    acc_bias_mps2: F64
+    gyr_bias_rad_s: F64
+    hard_iron_uT: F64
+    soft_iron: F64
 
 
 def speaker_soft_iron(ratio: list[float], coupling: list[float], phone: NDArray) -> NDArray:
@@ -144,62 +167,58 @@ def draw_biases(
 def accelerometer(
     rng: np.random.Generator,
     m: Motion,
-    t: NDArray[np.float64],
+    t: F64,
     g_mps2: float,
-    bias: NDArray[np.float64],
+    bias: F64,
     p: dict[str, Any],
-) -> NDArray[np.float64]:
+) -> F64:
     """Accelerometer samples (len(t), 3), m/s^2, device axes: specific force + bias + noise."""
     f_enu = _interp(m.t_s, acceleration(m), t) + np.array([0.0, 0.0, g_mps2])
-    r = quat.to_matrix(orientation_at(m, t))
-    f_dev = np.einsum("nji,nj->ni", r, f_enu)  # R^T f
     sigma = p["noise_density_mg_rthz"] * 1e-3 * G0 * np.sqrt(p["rate_hz"] / 2.0)
-    return quantise(f_dev + bias + rng.normal(0.0, sigma, f_dev.shape), p["resolution_mps2"])
+    return reading(rng, to_device(m, t, f_enu), bias, sigma, p["resolution_mps2"])
 
 
 def gyroscope(
     rng: np.random.Generator,
     m: Motion,
-    t: NDArray[np.float64],
+    t: F64,
     lat_deg: float,
-    bias: NDArray[np.float64],
+    bias: F64,
     p: dict[str, Any],
-) -> NDArray[np.float64]:
+) -> F64:
     """Gyroscope samples (len(t), 3), rad/s, device axes: body rate + Earth rate + bias + noise."""
     t_mid, w = body_rate(m)
     w_t = _interp(t_mid, w, t)
     if p["earth_rate"]:
         phi = np.radians(lat_deg)
         w_ie = OMEGA_EARTH * np.array([0.0, np.cos(phi), np.sin(phi)])
-        r = quat.to_matrix(orientation_at(m, t))
-        w_t = w_t + np.einsum("nji,j->ni", r, w_ie)
+        w_t = w_t + to_device(m, t, w_ie)
     sigma = np.radians(p["noise_density_dph_rthz"] / 3600.0) * np.sqrt(p["rate_hz"] / 2.0)
-    return quantise(w_t + bias + rng.normal(0.0, sigma, w_t.shape), p["resolution_rad_s"])
+    return reading(rng, w_t, bias, sigma, p["resolution_rad_s"])
 
 
 def magnetometer(
     rng: np.random.Generator,
     m: Motion,
-    t: NDArray[np.float64],
-    field_enu_uT: NDArray[np.float64],
-    hard_iron_uT: NDArray[np.float64],
-    soft_iron: NDArray[np.float64],
+    t: F64,
+    field_enu_uT: F64,
+    hard_iron_uT: F64,
+    soft_iron: F64,
     p: dict[str, Any],
-) -> NDArray[np.float64]:
+) -> F64:
     """Magnetometer samples (len(t), 3), uT, device axes: ``W (R^T (B + d(t))) + h + noise``."""
     d = ar1(rng, t, p["disturbance_tau_s"], p["disturbance_sigma_uT"])
-    r = quat.to_matrix(orientation_at(m, t))
-    b_dev = np.einsum("nji,nj->ni", r, field_enu_uT[None] + d)
-    out = b_dev @ np.asarray(soft_iron).T + hard_iron_uT
-    return quantise(out + rng.normal(0.0, p["noise_uT"], out.shape), p["resolution_uT"])
+    b_dev = to_device(m, t, field_enu_uT[None] + d)
+    soft = b_dev @ np.asarray(soft_iron).T
+    return reading(rng, soft, hard_iron_uT, p["noise_uT"], p["resolution_uT"])
 
 
 @dataclass
 class GpsErrors:
     """The realised GPS error model of one recording (ENU metres)."""
 
-    bias_enu_m: NDArray[np.float64]
-    sigma_enu_m: NDArray[np.float64]
+    bias_enu_m: F64
+    sigma_enu_m: F64
 
 
 def draw_gps_errors(rng: np.random.Generator, p: dict[str, Any]) -> GpsErrors:
@@ -218,7 +237,7 @@ def draw_gps_errors(rng: np.random.Generator, p: dict[str, Any]) -> GpsErrors:
     return GpsErrors(_explicit(bias, p["bias_enu_m"]), _explicit(sigma, p["sigma_enu_m"]))
 
 
-def _explicit(drawn: NDArray[np.float64], given: list | None) -> NDArray[np.float64]:
+def _explicit(drawn: F64, given: list | None) -> F64:
     """``given`` [E, N, U] where not null, else the drawn value."""
     if given is None:
         return drawn
@@ -228,10 +247,10 @@ def _explicit(drawn: NDArray[np.float64], given: list | None) -> NDArray[np.floa
 def gps(
     rng: np.random.Generator,
     m: Motion,
-    t: NDArray[np.float64],
+    t: F64,
     errors: GpsErrors,
     p: dict[str, Any],
-) -> NDArray[np.float64]:
+) -> F64:
     """GPS fixes (len(t), 3) in ENU metres about the target: truth + offset + wander + noise."""
     truth = _interp(m.t_s, m.pos_enu_m, t)
     f = p["white_fraction"]

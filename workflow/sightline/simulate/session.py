@@ -12,6 +12,7 @@ from __future__ import annotations
 import datetime as dt
 import zlib
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +28,7 @@ from sightline.provenance import write_json
 from sightline.simulate import motion as mo
 from sightline.simulate import sensors as se
 from sightline.simulate.scenario import STREAMS, distance_m, recording_params
-from sightline.simulate.sensorfusion import Stream, render_log, write_bytes
+from sightline.simulate.sensorfusion import LogStats, Stream, render_log, write_bytes
 
 #: Rate of the time series stored in the truth file, Hz.
 TRUTH_RATE_HZ = 5.0
@@ -47,23 +48,18 @@ def build_motion(rec: Mapping[str, Any], p: Mapping[str, Any], target_height_m: 
     """True motion of one recording (see :mod:`sightline.simulate.motion`)."""
     rng = rng_for(rec["seed"], "motion")
     t = mo.grid(float(rec["duration_s"]))
-    axis = np.asarray(rec.get("pointing_axis", [0, 0, -1]), float)
-    target = np.zeros(3)
     kind = rec["motion"]
-    if kind in ("tripod", "flat_tripod"):
-        h = float(rec.get("height_m", p["tripod"]["height_m"]))
-        pos = _placement_enu(rec, h - target_height_m)
-        return mo.static_aim(rng, t, pos, target, axis, p["tripod"])
-    if kind == "hand":
-        h = float(rec.get("height_m", p["handheld"]["height_m"]))
-        return mo.handheld(
-            rng, t, _placement_enu(rec, h - target_height_m), target, axis, p["handheld"]
+    if kind in ("tripod", "flat_tripod", "hand", "walk"):
+        section = p["tripod"] if kind in ("tripod", "flat_tripod") else p["handheld"]
+        h = float(rec.get("height_m", section["height_m"])) - target_height_m
+        aim = mo.Aim(
+            _placement_enu(rec, h),
+            np.zeros(3),
+            np.asarray(rec.get("pointing_axis", [0, 0, -1]), float),
         )
-    if kind == "walk":
-        h = float(rec.get("height_m", p["handheld"]["height_m"]))
-        start = _placement_enu(rec, h - target_height_m)
-        toward = _placement_enu(rec["toward"], h - target_height_m)
-        return mo.walk(rng, t, start, toward, target, axis, p["walk"], p["handheld"])
+        if kind == "walk":
+            return mo.walk(rng, t, aim, _placement_enu(rec["toward"], h), p["walk"], section)
+        return (mo.handheld if kind == "hand" else mo.static_aim)(rng, t, aim, section)
     offset = np.asarray(rec.get("offset_enu_m", [0.0, 0.0, 0.0]), float)
     if kind == "sweep":
         h = float(rec.get("height_m", 1.2))
@@ -88,6 +84,184 @@ def _pointing(m: mo.Motion, q: NDArray) -> tuple[NDArray, NDArray]:
     )
 
 
+@dataclass(frozen=True)
+class _Recording:
+    """What the streams of one recording are drawn from."""
+
+    rec: Mapping[str, Any]  # the recording spec
+    p: Mapping[str, Any]  # resolved model parameters
+    motion: mo.Motion
+    origin: tuple[float, float, float]  # (lat_deg, lon_deg, alt_m) of the ENU origin
+    field_enu_uT: NDArray  # (3,) the Earth's field at the origin
+    g_mps2: float  # normal gravity at the origin
+    biases: se.ImuBiases
+    t0_ms: int  # the log's first stamp
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.rec["duration_s"])
+
+    def rng(self, name: str) -> np.random.Generator:
+        return rng_for(self.rec["seed"], name)
+
+
+def _start_stamp_ms(rec: Mapping[str, Any], lg: Mapping[str, Any]) -> int:
+    """The stamp (ms) of ``t_s = 0``: the configured UTC start, or a random time since boot."""
+    if lg["time_base"] == "unix":
+        return _unix_ms(lg["start_utc"])
+    lo, hi = lg["boot_age_range_s"]
+    return int(rng_for(rec["seed"], "boot").uniform(lo, hi) * 1000.0)
+
+
+def _imu_stream(r: _Recording, tag: str) -> Stream:
+    """The ``ACC``, ``GYR`` or ``MAG`` samples of the recording at jittered instants."""
+    rng = r.rng(f"sensor_{tag}")
+    lg, b = r.p["log"], r.biases
+    sp = r.p[{"ACC": "accelerometer", "GYR": "gyroscope", "MAG": "magnetometer"}[tag]]
+    t = se.sample_instants(rng, r.duration_s, sp["rate_hz"], lg["jitter_ms"], lg["drop_prob"])
+    if tag == "ACC":
+        v = se.accelerometer(rng, r.motion, t, r.g_mps2, b.acc_bias_mps2, sp)
+    elif tag == "GYR":
+        v = se.gyroscope(rng, r.motion, t, r.origin[0], b.gyr_bias_rad_s, sp)
+    else:
+        v = se.magnetometer(rng, r.motion, t, r.field_enu_uT, b.hard_iron_uT, b.soft_iron, sp)
+    stamps = _stamps(t, r.t0_ms)
+    if tag == "ACC":
+        stamps = stamps + int(lg["acc_clock_offset_ms"])
+    return Stream(tag, stamps, v)
+
+
+def _gps_stream(r: _Recording, errors: se.GpsErrors) -> tuple[Stream, NDArray, NDArray]:
+    """The ``GPS`` fixes (lat, lon, alt) and their instants (s) and ENU positions (m)."""
+    rng = r.rng("sensor_GPS")
+    gp = r.p["gps"]
+    n = int(np.floor((r.duration_s - gp["first_fix_s"]) * gp["rate_hz"])) + 1
+    t = gp["first_fix_s"] + np.arange(max(n, 0)) / gp["rate_hz"]
+    t = np.clip(t + rng.normal(0.0, 0.004, t.size), 0.0, r.duration_s)
+    enu = se.gps(rng, r.motion, t, errors, gp)
+    llh = geodesy.enu_to_geodetic(enu, *r.origin)
+    return Stream("GPS", _stamps(t, r.t0_ms), llh, double=True), t, enu
+
+
+def _rounded(values: NDArray, digits: int) -> list:
+    return np.round(values, digits).tolist()
+
+
+def _truth_series(m: mo.Motion, origin: tuple[float, float, float]) -> dict[str, list]:
+    """The true motion at :data:`TRUTH_RATE_HZ`: position (ENU, geodetic), pointing, aim."""
+    step = int(round(mo.GRID_HZ / TRUTH_RATE_HZ))
+    idx = np.arange(0, m.t_s.size, step)
+    pos = m.pos_enu_m[idx]
+    llh = geodesy.enu_to_geodetic(pos, *origin)
+    az, el = _pointing(m, m.q[idx])
+    aim_az, aim_el = geodesy.enu_to_azel(m.aim_enu[idx])
+    aim_ok = np.isfinite(m.aim_enu[idx, 0])
+
+    def aimed(angles: NDArray) -> list[float | None]:
+        return [round(float(a), 6) if ok else None for a, ok in zip(angles, aim_ok, strict=True)]
+
+    return {
+        "t_s": _rounded(m.t_s[idx], 6),
+        "e_m": _rounded(pos[:, 0], 6),
+        "n_m": _rounded(pos[:, 1], 6),
+        "u_m": _rounded(pos[:, 2], 6),
+        "lat_deg": _rounded(llh[:, 0], 10),
+        "lon_deg": _rounded(llh[:, 1], 10),
+        "alt_m": _rounded(llh[:, 2], 6),
+        "azimuth_deg": _rounded(az, 6),
+        "elevation_deg": _rounded(el, 6),
+        "aim_azimuth_deg": aimed(aim_az),
+        "aim_elevation_deg": aimed(aim_el),
+        **{c: _rounded(m.q[idx, i], 9) for i, c in enumerate(("qw", "qx", "qy", "qz"))},
+    }
+
+
+def _truth_aim(m: mo.Motion) -> dict[str, Any]:
+    """``aim`` (the oracle line of sight) and ``pointing_mean`` of an aimed recording, or {}."""
+    aimed = np.isfinite(m.aim_enu[:, 0])
+    if not aimed.any():
+        return {}
+    u_nom = -m.nominal_pos_enu_m / np.linalg.norm(m.nominal_pos_enu_m)
+    naz, nel = geodesy.enu_to_azel(u_nom)
+    mean_dir = quat.rotate(m.q[aimed], np.broadcast_to(m.pointing_axis, (int(aimed.sum()), 3)))
+    maz, mel = geodesy.enu_to_azel(mean_dir.mean(axis=0))
+    return {
+        "aim": {
+            "azimuth_deg": float(naz),
+            "elevation_deg": float(nel),
+            "note": "direction from position to the target: the oracle line of sight",
+        },
+        "pointing_mean": {
+            "azimuth_deg": float(maz),
+            "elevation_deg": float(mel),
+            "aimed_from_s": float(m.t_s[aimed][0]),
+            "aimed_to_s": float(m.t_s[aimed][-1]),
+            "note": "mean direction of the pointing axis while aimed (realised, with jitter)",
+        },
+    }
+
+
+def _log_stats(lg: Mapping[str, Any], t0_ms: int, stats: LogStats) -> dict[str, Any]:
+    """What the log writer did (truth file ``log_stats``)."""
+    return {
+        "time_base": lg["time_base"],
+        "t0_stamp_ms": t0_ms,
+        "lines": stats.lines,
+        "nan_samples": stats.nan_samples,
+        "repeated_stamps": stats.repeated_stamps,
+        "duplicate_lines": stats.duplicate_lines,
+        "out_of_order_lines": stats.out_of_order_lines,
+        "truncated_last_line": stats.truncated_last_line,
+        "note": "truth t_s = (stamp_ms - t0_stamp_ms) / 1000",
+    }
+
+
+def _truth(
+    r: _Recording,
+    stats: LogStats,
+    gps_err: se.GpsErrors,
+    fixes: tuple[NDArray, NDArray] | None,
+) -> dict[str, Any]:
+    """The recording's truth record: placement, realised errors, the true motion series."""
+    m, b = r.motion, r.biases
+    nominal_llh = geodesy.enu_to_geodetic(m.nominal_pos_enu_m, *r.origin)
+    gps: dict[str, Any] = {
+        "bias_enu_m": gps_err.bias_enu_m.tolist(),
+        "sigma_enu_m": gps_err.sigma_enu_m.tolist(),
+    }
+    if fixes is not None:
+        t, enu = fixes
+        err = enu - se._interp(m.t_s, m.pos_enu_m, t)
+        gps["realised_mean_error_enu_m"] = err.mean(axis=0).tolist()
+        gps["realised_std_enu_m"] = err.std(axis=0).tolist()
+        gps["n_fixes"] = int(t.size)
+    return {
+        "log": r.rec["log"],
+        "motion": r.rec["motion"],
+        "seed": r.rec["seed"],
+        "duration_s": r.duration_s,
+        "pointing_axis": m.pointing_axis.tolist(),
+        "position": {
+            "lat_deg": float(nominal_llh[0]),
+            "lon_deg": float(nominal_llh[1]),
+            "alt_m": float(nominal_llh[2]),
+            "enu_m": m.nominal_pos_enu_m.tolist(),
+            "note": "where the phone is held or mounted (for a walk: its starting point)",
+        },
+        "gravity_mps2": r.g_mps2,
+        "biases": {
+            "accelerometer_mps2": b.acc_bias_mps2.tolist(),
+            "gyroscope_rad_s": b.gyr_bias_rad_s.tolist(),
+            "magnetometer_hard_iron_uT": b.hard_iron_uT.tolist(),
+            "magnetometer_soft_iron": b.soft_iron.tolist(),
+        },
+        "gps": gps,
+        "log_stats": _log_stats(r.p["log"], r.t0_ms, stats),
+        "series": _truth_series(m, r.origin),
+        **_truth_aim(m),
+    }
+
+
 def simulate_recording(
     rec: Mapping[str, Any],
     p: Mapping[str, Any],
@@ -106,144 +280,29 @@ def simulate_recording(
     target_height_m : height of the target above the ground, m
     """
     lat0, lon0, alt0 = origin
-    field = earth_field(lat0, lon0, alt0, date)
-    g = se.normal_gravity(lat0, alt0)
-    m = build_motion(rec, p, target_height_m)
-    duration = float(rec["duration_s"])
-    lg = p["log"]
-    streams_wanted = rec.get("streams", list(STREAMS))
-
-    biases = se.draw_biases(rng_for(p["phone"]["seed"], "phone"), rng_for(rec["seed"], "biases"), p)
-    gps_err = se.draw_gps_errors(rng_for(rec["seed"], "gps_errors"), p["gps"])
-    if lg["time_base"] == "unix":
-        t0_ms = _unix_ms(lg["start_utc"])
-    else:
-        lo, hi = lg["boot_age_range_s"]
-        t0_ms = int(rng_for(rec["seed"], "boot").uniform(lo, hi) * 1000.0)
-
+    r = _Recording(
+        rec,
+        p,
+        build_motion(rec, p, target_height_m),
+        origin,
+        earth_field(lat0, lon0, alt0, date).enu_uT,
+        se.normal_gravity(lat0, alt0),
+        se.draw_biases(rng_for(p["phone"]["seed"], "phone"), rng_for(rec["seed"], "biases"), p),
+        _start_stamp_ms(rec, p["log"]),
+    )
+    gps_err = se.draw_gps_errors(r.rng("gps_errors"), p["gps"])
+    wanted = rec.get("streams", list(STREAMS))
     streams: list[Stream] = []
-    gps_fixes = None
-    for tag in STREAMS:
-        if tag not in streams_wanted:
-            continue
-        rng = rng_for(rec["seed"], f"sensor_{tag}")
+    fixes = None
+    for tag in (s for s in STREAMS if s in wanted):
         if tag == "GPS":
-            gp = p["gps"]
-            n = int(np.floor((duration - gp["first_fix_s"]) * gp["rate_hz"])) + 1
-            t = gp["first_fix_s"] + np.arange(max(n, 0)) / gp["rate_hz"]
-            t = np.clip(t + rng.normal(0.0, 0.004, t.size), 0.0, duration)
-            enu = se.gps(rng, m, t, gps_err, gp)
-            gps_fixes = (t, enu)
-            llh = geodesy.enu_to_geodetic(enu, lat0, lon0, alt0)
-            streams.append(Stream("GPS", _stamps(t, t0_ms), llh, double=True))
-            continue
-        sec = {"ACC": "accelerometer", "GYR": "gyroscope", "MAG": "magnetometer"}[tag]
-        t = se.sample_instants(rng, duration, p[sec]["rate_hz"], lg["jitter_ms"], lg["drop_prob"])
-        if tag == "ACC":
-            v = se.accelerometer(rng, m, t, g, biases.acc_bias_mps2, p[sec])
-        elif tag == "GYR":
-            v = se.gyroscope(rng, m, t, lat0, biases.gyr_bias_rad_s, p[sec])
+            stream, t, enu = _gps_stream(r, gps_err)
+            fixes = (t, enu)
         else:
-            v = se.magnetometer(
-                rng, m, t, field.enu_uT, biases.hard_iron_uT, biases.soft_iron, p[sec]
-            )
-        stamps = _stamps(t, t0_ms)
-        if tag == "ACC":
-            stamps = stamps + int(lg["acc_clock_offset_ms"])
-        streams.append(Stream(tag, stamps, v))
-    data, stats = render_log(rng_for(rec["seed"], "log"), streams, lg)
-
-    # Truth: the true motion at TRUTH_RATE_HZ, realised errors.
-    step = int(round(mo.GRID_HZ / TRUTH_RATE_HZ))
-    idx = np.arange(0, m.t_s.size, step)
-    pos = m.pos_enu_m[idx]
-    llh = geodesy.enu_to_geodetic(pos, lat0, lon0, alt0)
-    az, el = _pointing(m, m.q[idx])
-    aim_az, aim_el = geodesy.enu_to_azel(m.aim_enu[idx])
-    aim_ok = np.isfinite(m.aim_enu[idx, 0])
-    nominal_llh = geodesy.enu_to_geodetic(m.nominal_pos_enu_m, lat0, lon0, alt0)
-    truth: dict[str, Any] = {
-        "log": rec["log"],
-        "motion": rec["motion"],
-        "seed": rec["seed"],
-        "duration_s": duration,
-        "pointing_axis": m.pointing_axis.tolist(),
-        "position": {
-            "lat_deg": float(nominal_llh[0]),
-            "lon_deg": float(nominal_llh[1]),
-            "alt_m": float(nominal_llh[2]),
-            "enu_m": m.nominal_pos_enu_m.tolist(),
-            "note": "where the phone is held or mounted (for a walk: its starting point)",
-        },
-        "gravity_mps2": g,
-        "biases": {
-            "accelerometer_mps2": biases.acc_bias_mps2.tolist(),
-            "gyroscope_rad_s": biases.gyr_bias_rad_s.tolist(),
-            "magnetometer_hard_iron_uT": biases.hard_iron_uT.tolist(),
-            "magnetometer_soft_iron": biases.soft_iron.tolist(),
-        },
-        "gps": {
-            "bias_enu_m": gps_err.bias_enu_m.tolist(),
-            "sigma_enu_m": gps_err.sigma_enu_m.tolist(),
-        },
-        "log_stats": {
-            "time_base": lg["time_base"],
-            "t0_stamp_ms": t0_ms,
-            "lines": stats.lines,
-            "nan_samples": stats.nan_samples,
-            "repeated_stamps": stats.repeated_stamps,
-            "duplicate_lines": stats.duplicate_lines,
-            "out_of_order_lines": stats.out_of_order_lines,
-            "truncated_last_line": stats.truncated_last_line,
-            "note": "truth t_s = (stamp_ms - t0_stamp_ms) / 1000",
-        },
-        "series": {
-            "t_s": np.round(m.t_s[idx], 6).tolist(),
-            "e_m": np.round(pos[:, 0], 6).tolist(),
-            "n_m": np.round(pos[:, 1], 6).tolist(),
-            "u_m": np.round(pos[:, 2], 6).tolist(),
-            "lat_deg": np.round(llh[:, 0], 10).tolist(),
-            "lon_deg": np.round(llh[:, 1], 10).tolist(),
-            "alt_m": np.round(llh[:, 2], 6).tolist(),
-            "azimuth_deg": np.round(az, 6).tolist(),
-            "elevation_deg": np.round(el, 6).tolist(),
-            "aim_azimuth_deg": [
-                round(float(a), 6) if ok else None for a, ok in zip(aim_az, aim_ok, strict=True)
-            ],
-            "aim_elevation_deg": [
-                round(float(a), 6) if ok else None for a, ok in zip(aim_el, aim_ok, strict=True)
-            ],
-            "qw": np.round(m.q[idx, 0], 9).tolist(),
-            "qx": np.round(m.q[idx, 1], 9).tolist(),
-            "qy": np.round(m.q[idx, 2], 9).tolist(),
-            "qz": np.round(m.q[idx, 3], 9).tolist(),
-        },
-    }
-    if gps_fixes is not None:
-        t, enu = gps_fixes
-        err = enu - se._interp(m.t_s, m.pos_enu_m, t)
-        truth["gps"]["realised_mean_error_enu_m"] = err.mean(axis=0).tolist()
-        truth["gps"]["realised_std_enu_m"] = err.std(axis=0).tolist()
-        truth["gps"]["n_fixes"] = int(t.size)
-    aimed = np.isfinite(m.aim_enu[:, 0])
-    if aimed.any():
-        u_nom = -m.nominal_pos_enu_m / np.linalg.norm(m.nominal_pos_enu_m)
-        naz, nel = geodesy.enu_to_azel(u_nom)
-        mean_dir = quat.rotate(m.q[aimed], np.broadcast_to(m.pointing_axis, (int(aimed.sum()), 3)))
-        maz, mel = geodesy.enu_to_azel(mean_dir.mean(axis=0))
-        truth["aim"] = {
-            "azimuth_deg": float(naz),
-            "elevation_deg": float(nel),
-            "note": "direction from position to the target: the oracle line of sight",
-        }
-        truth["pointing_mean"] = {
-            "azimuth_deg": float(maz),
-            "elevation_deg": float(mel),
-            "aimed_from_s": float(m.t_s[aimed][0]),
-            "aimed_to_s": float(m.t_s[aimed][-1]),
-            "note": "mean direction of the pointing axis while aimed (realised, with jitter)",
-        }
-    return data, truth, m
+            stream = _imu_stream(r, tag)
+        streams.append(stream)
+    data, stats = render_log(r.rng("log"), streams, p["log"])
+    return data, _truth(r, stats, gps_err, fixes), r.motion
 
 
 def session_yaml(scenario: Mapping[str, Any], origin: tuple[float, float, float]) -> dict[str, Any]:
