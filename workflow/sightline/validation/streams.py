@@ -195,9 +195,9 @@ def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Mapping[str, Any]) -> 
     t = df["t_s"].to_numpy()
     dt = np.diff(t)
     pos = dt[dt > 0]
-    span = float(t[-1] - t[0])
+    duration = float(t[-1] - t[0])
     out["rate_hz"] = float(1.0 / np.median(pos)) if pos.size else None
-    out["rate_hz_mean"] = float((t.size - 1) / span) if span > 0 else None
+    out["rate_hz_mean"] = float((t.size - 1) / duration) if duration > 0 else None
     big = np.flatnonzero(dt > thr)
     out["gaps"] = int(big.size)
     out["max_gap_s"] = float(dt.max())
