@@ -157,16 +157,16 @@ metrics:                          # per session and summary: error statistics an
 
 validation:                       # ingest + validate stages: what a usable log is (README "Validation")
   required_streams:               # streams each session kind needs (acc, gyr, mag, gps, ori); gyr optional for field tests
-    field_test: [acc, mag, gps]
-    magnetometer_sweep: [mag]
-    gyro_stationary: [gyr]
-    gps_static: [gps]
+    field_test: [acc, mag, gps]     # streams a field test needs, -
+    magnetometer_sweep: [mag]       # streams a magnetometer sweep needs, -
+    gyro_stationary: [gyr]          # streams a stationary gyroscope log needs, -
+    gps_static: [gps]               # streams a GPS-on-a-marker log needs, -
   min_samples:                    # fewest finite samples of a required stream inside window_s, count
-    acc: 50
-    gyr: 50
-    mag: 50
-    gps: 1
-    ori: 1
+    acc: 50                         # accelerometer, count
+    gyr: 50                         # gyroscope, count
+    mag: 50                         # magnetometer, count
+    gps: 1                          # GPS fixes, count
+    ori: 1                          # rotation-vector samples, count
   acc_norm_min_mps2: 1.0          # accelerometer |a| below this is rejected (free fall / dead sensor), m/s^2
   acc_norm_max_mps2: 80.0         # |a| above this (beyond an 8 g full scale) is rejected, m/s^2
   gyro_max_rad_s: 35.0            # gyroscope |w| above this (2000 deg/s full scale) is rejected, rad/s
@@ -254,6 +254,6 @@ benchmarks:                       # reports/benchmarks/broad.{csv,html,png}
   report_filters_variant: true    # also score report_ekf on the report's full pre-filtering (gyro high-pass on), bool
   declination_deg: 0.0            # BROAD's ENU frame is aligned with the local magnetic field, deg
   peers:                          # peer libraries scored on the raw streams when installed, bool each
-    vqf_offline: true
-    vqf_online: true
-    imufusion: true
+    vqf_offline: true               # VQF offline filter, bool
+    vqf_online: true                # VQF online filter, bool
+    imufusion: true                 # imufusion AHRS, bool

@@ -1,449 +1,1560 @@
-$schema: "https://json-schema.org/draft/2020-12/schema"
+# GENERATED from workflow/sightline/settings/ by `sightline config-schema --write`: do not
+# edit. Declare a parameter as a field of its section's dataclass there, give its value in
+# config/config.yaml, then regenerate this file.
+$schema: https://json-schema.org/draft/2020-12/schema
 title: config/config.yaml
 description: Every tunable of the Sightline pipeline. Each section is owned by one stage family.
 type: object
-required: [paths, zero_error, studies, pose, pairing, intersection, metrics, validation, calibration,
-           fusion, benchmarks]
 additionalProperties: false
+required:
+- paths
+- zero_error
+- studies
+- pose
+- pairing
+- intersection
+- metrics
+- validation
+- calibration
+- fusion
+- benchmarks
 properties:
   paths:
+    description: Folders and data files the pipeline reads and writes.
     type: object
     additionalProperties: false
-    required: [raw_dir, intermediate_dir, reports_dir, paper_values]
+    required:
+    - raw_dir
+    - intermediate_dir
+    - reports_dir
+    - paper_values
     properties:
-      raw_dir: {type: string, minLength: 1}
-      intermediate_dir: {type: string, minLength: 1}
-      reports_dir: {type: string, minLength: 1}
-      paper_values: {type: string, minLength: 1}
+      raw_dir:
+        description: folder of session folders (each with a session.yaml) (path)
+        type: string
+        minLength: 1
+      intermediate_dir:
+        description: stage artifacts (Parquet/JSON), per session (path)
+        type: string
+        minLength: 1
+      reports_dir:
+        description: CSV + HTML + PNG reports, index.html (path)
+        type: string
+        minLength: 1
+      paper_values:
+        description: the reference report's numbers, transcribed as data (path)
+        type: string
+        minLength: 1
   zero_error:
+    description: Zero-error validation (report Sections 4.2, 4.3, Appendices A, B).
     type: object
     additionalProperties: false
-    required: [scenarios_file, max_error_2d_m, max_forms_diff_m]
+    required:
+    - scenarios_file
+    - max_error_2d_m
+    - max_forms_diff_m
     properties:
-      scenarios_file: {type: string, minLength: 1}
-      max_error_2d_m: {type: number, exclusiveMinimum: 0}
-      max_forms_diff_m: {type: number, exclusiveMinimum: 0}
+      scenarios_file:
+        description: 2-D (Appendix A) and 3-D (Fig. 4-20..4-23) scenario tables (path)
+        type: string
+        minLength: 1
+      max_error_2d_m:
+        description: acceptance bound on the 2-D zero-error intersection error (m)
+        type: number
+        exclusiveMinimum: 0
+      max_forms_diff_m:
+        description: acceptance bound on |law-of-sines - linear-solve| 2-D solution (m)
+        type: number
+        exclusiveMinimum: 0
   studies:
+    description: Monte Carlo studies of report Chapter 5 (+ CRLB / efficiency).
     type: object
     additionalProperties: false
-    required: [mc2d_static, mc2d_distance, angle_sweep_2d, covariance_mapping, mc3d_static,
-               mc3d_noise_sweep, mc3d_moving, efficiency, paper_comparison]
-    $defs:
-      seed: {type: integer, minimum: 0}
-      iterations: {type: integer, minimum: 10}
-      xy: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
-      xyz: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
-      sig3: {type: array, items: {type: number, minimum: 0}, minItems: 3, maxItems: 3}
-      pose: {type: array, items: {type: number}, minItems: 5, maxItems: 5}
-      nonneg: {type: number, minimum: 0}
-      pos: {type: number, exclusiveMinimum: 0}
+    required:
+    - mc2d_static
+    - mc2d_distance
+    - angle_sweep_2d
+    - covariance_mapping
+    - mc3d_static
+    - mc3d_noise_sweep
+    - mc3d_moving
+    - efficiency
+    - paper_comparison
     properties:
       mc2d_static:
+        description: Section 5.1.1, Figures 5-1..5-9
         type: object
         additionalProperties: false
-        required: [seed, iterations, target_m, observer_a_m, heading_a_deg, observer_b_m,
-                   heading_b_deg, observer_b_90deg_m, heading_b_90deg_deg, sigma_position_m,
-                   sigma_heading_deg, histogram_bins]
+        required:
+        - seed
+        - iterations
+        - target_m
+        - observer_a_m
+        - heading_a_deg
+        - observer_b_m
+        - heading_b_deg
+        - observer_b_90deg_m
+        - heading_b_90deg_deg
+        - sigma_position_m
+        - sigma_heading_deg
+        - histogram_bins
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          target_m: {$ref: "#/properties/studies/$defs/xy"}
-          observer_a_m: {$ref: "#/properties/studies/$defs/xy"}
-          heading_a_deg: {type: number}
-          observer_b_m: {$ref: "#/properties/studies/$defs/xy"}
-          heading_b_deg: {type: number}
-          observer_b_90deg_m: {$ref: "#/properties/studies/$defs/xy"}
-          heading_b_90deg_deg: {type: number}
-          sigma_position_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          sigma_heading_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-          histogram_bins: {type: integer, minimum: 5, maximum: 1000}
+          seed:
+            description: numpy Generator seed (fixed before any result was seen) (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: Monte Carlo draws per scenario (count)
+            type: integer
+            minimum: 10
+          target_m:
+            description: true target (east, north) (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          observer_a_m:
+            description: observer A position (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          heading_a_deg:
+            description: A's heading, clockwise from +y (north) (deg)
+            type: number
+          observer_b_m:
+            description: observer B position (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          heading_b_deg:
+            description: B's heading, clockwise from +y (deg)
+            type: number
+          observer_b_90deg_m:
+            description: B's position in the 90-degree variant (Fig. 5-9) (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          heading_b_90deg_deg:
+            description: B's heading in the 90-degree variant, clockwise from +y (deg)
+            type: number
+          sigma_position_m:
+            description: observer position noise per axis (m)
+            type: number
+            minimum: 0
+          sigma_heading_deg:
+            description: heading noise (deg)
+            type: number
+            minimum: 0
+          histogram_bins:
+            description: bins of the histograms (count)
+            type: integer
+            minimum: 5
+            maximum: 1000
       mc2d_distance:
+        description: Section 5.1.2, Figures 5-10..5-16
         type: object
         additionalProperties: false
-        required: [seed, iterations, target_m, observer_b_m, heading_a_deg, heading_b_deg,
-                   distance_start_m, distance_stop_m, distance_step_m, runs, figure_5_13_run]
+        required:
+        - seed
+        - iterations
+        - target_m
+        - observer_b_m
+        - heading_a_deg
+        - heading_b_deg
+        - distance_start_m
+        - distance_stop_m
+        - distance_step_m
+        - runs
+        - figure_5_13_run
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          target_m: {$ref: "#/properties/studies/$defs/xy"}
-          observer_b_m: {$ref: "#/properties/studies/$defs/xy"}
-          heading_a_deg: {type: number}
-          heading_b_deg: {type: number}
-          distance_start_m: {$ref: "#/properties/studies/$defs/pos"}
-          distance_stop_m: {$ref: "#/properties/studies/$defs/pos"}
-          distance_step_m: {$ref: "#/properties/studies/$defs/pos"}
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per (run, distance) (count)
+            type: integer
+            minimum: 10
+          target_m:
+            description: true target (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          observer_b_m:
+            description: observer B (fixed) (m)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          heading_a_deg:
+            description: A's heading, clockwise from +y (deg)
+            type: number
+          heading_b_deg:
+            description: B's heading, clockwise from +y (deg)
+            type: number
+          distance_start_m:
+            description: first x-distance of A from the target (m)
+            type: number
+            exclusiveMinimum: 0
+          distance_stop_m:
+            description: last x-distance (inclusive) (m)
+            type: number
+            exclusiveMinimum: 0
+          distance_step_m:
+            description: step (m)
+            type: number
+            exclusiveMinimum: 0
           runs:
+            description: 'Figure 5-12 runs: [sigma_position_m, sigma_heading_deg] (m, deg)'
             type: array
+            items:
+              type: array
+              items:
+                type: number
+                minimum: 0
+              minItems: 2
+              maxItems: 2
             minItems: 1
-            items: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2}
-          figure_5_13_run: {type: integer, minimum: 1}
+          figure_5_13_run:
+            description: run drawn alone in Figure 5-13 (2.5 m, 1 deg), 1-based (-)
+            type: integer
+            minimum: 1
       angle_sweep_2d:
+        description: Section 5.1.3, Appendix C, Figures 5-17..5-22
         type: object
         additionalProperties: false
-        required: [seed, iterations, target_m, observer_a_bearing_deg, angle_start_deg,
-                   angle_stop_deg, angle_step_deg, distance_start_m, distance_stop_m,
-                   distance_step_m, sigma_position_m, sigma_heading_deg]
+        required:
+        - seed
+        - iterations
+        - target_m
+        - observer_a_bearing_deg
+        - angle_start_deg
+        - angle_stop_deg
+        - angle_step_deg
+        - distance_start_m
+        - distance_stop_m
+        - distance_step_m
+        - sigma_position_m
+        - sigma_heading_deg
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          target_m: {$ref: "#/properties/studies/$defs/xy"}
-          observer_a_bearing_deg: {type: number}
-          angle_start_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
-          angle_stop_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
-          angle_step_deg: {$ref: "#/properties/studies/$defs/pos"}
-          distance_start_m: {$ref: "#/properties/studies/$defs/pos"}
-          distance_stop_m: {$ref: "#/properties/studies/$defs/pos"}
-          distance_step_m: {$ref: "#/properties/studies/$defs/pos"}
-          sigma_position_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          sigma_heading_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-      covariance_mapping:
-        type: object
-        additionalProperties: false
-        required: [exclude_distances_m]
-        properties:
-          exclude_distances_m: {type: array, items: {type: number}}
-      mc3d_static:
-        type: object
-        additionalProperties: false
-        required: [seed, iterations, sigma_position_m, sigma_yaw_deg, sigma_pitch_deg, scenarios]
-        properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          sigma_position_m: {$ref: "#/properties/studies/$defs/sig3"}
-          sigma_yaw_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-          sigma_pitch_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-          scenarios:
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per (distance, angle, variant) (count)
+            type: integer
+            minimum: 10
+          target_m:
+            description: true target (m)
             type: array
-            minItems: 1
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          observer_a_bearing_deg:
+            description: direction of A seen from the target (B is rotated by the angle) (deg)
+            type: number
+          angle_start_deg:
+            description: first angle between observers (deg)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 180
+          angle_stop_deg:
+            description: last angle (inclusive) (deg)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 180
+          angle_step_deg:
+            description: step (deg)
+            type: number
+            exclusiveMinimum: 0
+          distance_start_m:
+            description: first observer-target distance (m)
+            type: number
+            exclusiveMinimum: 0
+          distance_stop_m:
+            description: last distance (inclusive) (m)
+            type: number
+            exclusiveMinimum: 0
+          distance_step_m:
+            description: step (m)
+            type: number
+            exclusiveMinimum: 0
+          sigma_position_m:
+            description: position noise per axis (m)
+            type: number
+            minimum: 0
+          sigma_heading_deg:
+            description: heading noise (deg)
+            type: number
+            minimum: 0
+      covariance_mapping:
+        description: Section 5.1.4, Figures 5-23/5-24 (uses the angle sweep's cloud)
+        type: object
+        additionalProperties: false
+        required:
+        - exclude_distances_m
+        properties:
+          exclude_distances_m:
+            description: distances the report leaves out of its quoted range (m)
+            type: array
+            items:
+              type: number
+      mc3d_static:
+        description: Section 5.2.1, Figure 5-25
+        type: object
+        additionalProperties: false
+        required:
+        - seed
+        - iterations
+        - sigma_position_m
+        - sigma_yaw_deg
+        - sigma_pitch_deg
+        - scenarios
+        properties:
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per scenario (count)
+            type: integer
+            minimum: 10
+          sigma_position_m:
+            description: position noise (x, y, z) (m)
+            type: array
+            items:
+              type: number
+              minimum: 0
+            minItems: 3
+            maxItems: 3
+          sigma_yaw_deg:
+            description: yaw (azimuth) noise (deg)
+            type: number
+            minimum: 0
+          sigma_pitch_deg:
+            description: pitch (elevation) noise (deg)
+            type: number
+            minimum: 0
+          scenarios:
+            description: 'scenarios: A, B as [x_m, y_m, z_m, yaw_deg (clockwise from +y), pitch_deg] (-)'
+            type: array
             items:
               type: object
               additionalProperties: false
-              required: [name, A, B]
+              required:
+              - name
+              - A
+              - B
               properties:
-                name: {type: string, minLength: 1}
-                A: {$ref: "#/properties/studies/$defs/pose"}
-                B: {$ref: "#/properties/studies/$defs/pose"}
+                name:
+                  description: scenario name (-)
+                  type: string
+                  minLength: 1
+                A:
+                  description: 'observer A: x, y, z, yaw, pitch (m, deg)'
+                  type: array
+                  items:
+                    type: number
+                  minItems: 5
+                  maxItems: 5
+                B:
+                  description: 'observer B: x, y, z, yaw, pitch (m, deg)'
+                  type: array
+                  items:
+                    type: number
+                  minItems: 5
+                  maxItems: 5
+            minItems: 1
       mc3d_noise_sweep:
+        description: Section 5.2.2, Figures 5-43..5-54 (only A noisy)
         type: object
         additionalProperties: false
-        required: [seed, iterations, observer_a, observer_b, level_start, level_stop,
-                   level_step, sweeps]
+        required:
+        - seed
+        - iterations
+        - observer_a
+        - observer_b
+        - level_start
+        - level_stop
+        - level_step
+        - sweeps
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          observer_a: {$ref: "#/properties/studies/$defs/pose"}
-          observer_b: {$ref: "#/properties/studies/$defs/pose"}
-          level_start: {$ref: "#/properties/studies/$defs/nonneg"}
-          level_stop: {$ref: "#/properties/studies/$defs/nonneg"}
-          level_step: {$ref: "#/properties/studies/$defs/pos"}
-          sweeps:
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per noise level (count)
+            type: integer
+            minimum: 10
+          observer_a:
+            description: '[x, y, z, yaw, pitch] (m, deg)'
             type: array
+            items:
+              type: number
+            minItems: 5
+            maxItems: 5
+          observer_b:
+            description: '[x, y, z, yaw, pitch] (m, deg)'
+            type: array
+            items:
+              type: number
+            minItems: 5
+            maxItems: 5
+          level_start:
+            description: first noise level (m for positions, deg for angles) (m or deg)
+            type: number
+            minimum: 0
+          level_stop:
+            description: last noise level (inclusive) (m or deg)
+            type: number
+            minimum: 0
+          level_step:
+            description: step (m or deg)
+            type: number
+            exclusiveMinimum: 0
+          sweeps:
+            description: inputs of A swept one at a time (-)
+            type: array
+            items:
+              enum:
+              - xy_position_m
+              - z_position_m
+              - yaw_deg
+              - pitch_deg
             minItems: 1
             uniqueItems: true
-            items: {enum: [xy_position_m, z_position_m, yaw_deg, pitch_deg]}
       mc3d_moving:
+        description: Section 5.2.3, Figures 5-55..5-62
         type: object
         additionalProperties: false
-        required: [seed, iterations, target_m, centre_bearing_deg, radius_start_m,
-                   radius_stop_m, radius_step_m, angle_start_deg, angle_stop_deg,
-                   angle_step_deg, sigma_position_m, sigma_yaw_deg, sigma_pitch_deg]
+        required:
+        - seed
+        - iterations
+        - target_m
+        - centre_bearing_deg
+        - radius_start_m
+        - radius_stop_m
+        - radius_step_m
+        - angle_start_deg
+        - angle_stop_deg
+        - angle_step_deg
+        - sigma_position_m
+        - sigma_yaw_deg
+        - sigma_pitch_deg
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          target_m: {$ref: "#/properties/studies/$defs/xyz"}
-          centre_bearing_deg: {type: number}
-          radius_start_m: {$ref: "#/properties/studies/$defs/pos"}
-          radius_stop_m: {$ref: "#/properties/studies/$defs/pos"}
-          radius_step_m: {$ref: "#/properties/studies/$defs/pos"}
-          angle_start_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
-          angle_stop_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
-          angle_step_deg: {$ref: "#/properties/studies/$defs/pos"}
-          sigma_position_m: {$ref: "#/properties/studies/$defs/sig3"}
-          sigma_yaw_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-          sigma_pitch_deg: {$ref: "#/properties/studies/$defs/nonneg"}
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per (radius, angle, variant) (count)
+            type: integer
+            minimum: 10
+          target_m:
+            description: true target (m)
+            type: array
+            items:
+              type: number
+            minItems: 3
+            maxItems: 3
+          centre_bearing_deg:
+            description: observers sit symmetric about this direction from the target (deg)
+            type: number
+          radius_start_m:
+            description: first circle radius (m)
+            type: number
+            exclusiveMinimum: 0
+          radius_stop_m:
+            description: last radius (inclusive) (m)
+            type: number
+            exclusiveMinimum: 0
+          radius_step_m:
+            description: step (m)
+            type: number
+            exclusiveMinimum: 0
+          angle_start_deg:
+            description: first angle between observers (deg)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 180
+          angle_stop_deg:
+            description: last angle (inclusive) (deg)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 180
+          angle_step_deg:
+            description: step (deg)
+            type: number
+            exclusiveMinimum: 0
+          sigma_position_m:
+            description: position noise (x, y, z) (m)
+            type: array
+            items:
+              type: number
+              minimum: 0
+            minItems: 3
+            maxItems: 3
+          sigma_yaw_deg:
+            description: yaw noise (deg)
+            type: number
+            minimum: 0
+          sigma_pitch_deg:
+            description: pitch noise (deg)
+            type: number
+            minimum: 0
       efficiency:
+        description: 'beyond the report: weighted LS against the Cramer-Rao bound'
         type: object
         additionalProperties: false
-        required: [seed, iterations, target_m, sigma_position_m, sigma_angle_deg, angles_deg,
-                   layouts, efficient_angle_range_deg, max_ratio]
+        required:
+        - seed
+        - iterations
+        - target_m
+        - sigma_position_m
+        - sigma_angle_deg
+        - angles_deg
+        - layouts
+        - efficient_angle_range_deg
+        - max_ratio
         properties:
-          seed: {$ref: "#/properties/studies/$defs/seed"}
-          iterations: {$ref: "#/properties/studies/$defs/iterations"}
-          target_m: {$ref: "#/properties/studies/$defs/xyz"}
-          sigma_position_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          sigma_angle_deg: {$ref: "#/properties/studies/$defs/nonneg"}
+          seed:
+            description: numpy Generator seed (-)
+            type: integer
+            minimum: 0
+          iterations:
+            description: draws per configuration (count)
+            type: integer
+            minimum: 10
+          target_m:
+            description: true target (3-D layouts; 2-D layouts use east/north) (m)
+            type: array
+            items:
+              type: number
+            minItems: 3
+            maxItems: 3
+          sigma_position_m:
+            description: position noise per axis (m)
+            type: number
+            minimum: 0
+          sigma_angle_deg:
+            description: bearing (and elevation) noise (deg)
+            type: number
+            minimum: 0
           angles_deg:
+            description: angle between observers A and B (deg)
             type: array
+            items:
+              type: number
+              exclusiveMinimum: 0
+              exclusiveMaximum: 180
             minItems: 1
-            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
           layouts:
+            description: observer j sits at ranges_m[j] from the target, bearing factor_j * angle + offset_j
+              (-)
             type: array
-            minItems: 1
             items:
               type: object
               additionalProperties: false
-              required: [name, dims, ranges_m, bearing_factors, bearing_offsets_deg]
+              required:
+              - name
+              - dims
+              - ranges_m
+              - bearing_factors
+              - bearing_offsets_deg
               properties:
-                name: {type: string, pattern: "^[A-Za-z0-9_]+$"}
-                dims: {enum: [2, 3]}
-                ranges_m: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
-                bearing_factors: {type: array, minItems: 2, items: {type: number}}
-                bearing_offsets_deg: {type: array, minItems: 2, items: {type: number}}
-          efficient_angle_range_deg: {$ref: "#/properties/studies/$defs/xy"}
-          max_ratio: {type: number, minimum: 1}
+                name:
+                  description: layout name (-)
+                  type: string
+                  pattern: ^[A-Za-z0-9_]+$
+                dims:
+                  description: 2 (east, north) or 3 (with height) (-)
+                  enum:
+                  - 2
+                  - 3
+                ranges_m:
+                  description: range of each observer from the target (m)
+                  type: array
+                  items:
+                    type: number
+                    exclusiveMinimum: 0
+                  minItems: 2
+                bearing_factors:
+                  description: observer j's bearing = factor_j * angle + offset_j (-)
+                  type: array
+                  items:
+                    type: number
+                  minItems: 2
+                bearing_offsets_deg:
+                  description: offset_j of observer j's bearing (deg)
+                  type: array
+                  items:
+                    type: number
+                  minItems: 2
+            minItems: 1
+          efficient_angle_range_deg:
+            description: angles over which the weighted RMSE must be within max_ratio (deg)
+            type: array
+            items:
+              type: number
+            minItems: 2
+            maxItems: 2
+          max_ratio:
+            description: 'acceptance: rmse_weighted / crlb (-)'
+            type: number
+            minimum: 1
       paper_comparison:
+        description: reports/paper_comparison.{csv,html}
         type: object
         additionalProperties: false
-        required: [ci_level, ks_fit_max, mean_offset_tolerance_m, bias_tolerance_m,
-                   fraction_tolerance, angle_tolerance_deg, distance_tolerance_m,
-                   rms_rel_tolerance, independence_rel_tolerance, covariance_rel_tolerance,
-                   linearity_r2_min, exponent_tolerance, covariance_diff_tolerance_m,
-                   zero_error_3d_tolerance_m, field_tolerance_rel]
+        required:
+        - ci_level
+        - ks_fit_max
+        - mean_offset_tolerance_m
+        - bias_tolerance_m
+        - fraction_tolerance
+        - angle_tolerance_deg
+        - distance_tolerance_m
+        - rms_rel_tolerance
+        - independence_rel_tolerance
+        - covariance_rel_tolerance
+        - linearity_r2_min
+        - exponent_tolerance
+        - covariance_diff_tolerance_m
+        - zero_error_3d_tolerance_m
+        - field_tolerance_rel
         properties:
-          ci_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-          ks_fit_max: {$ref: "#/properties/studies/$defs/pos"}
-          mean_offset_tolerance_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          bias_tolerance_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          fraction_tolerance: {$ref: "#/properties/studies/$defs/nonneg"}
-          angle_tolerance_deg: {$ref: "#/properties/studies/$defs/nonneg"}
-          distance_tolerance_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          rms_rel_tolerance: {$ref: "#/properties/studies/$defs/nonneg"}
-          independence_rel_tolerance: {$ref: "#/properties/studies/$defs/nonneg"}
-          covariance_rel_tolerance: {$ref: "#/properties/studies/$defs/nonneg"}
-          linearity_r2_min: {type: number, minimum: 0, maximum: 1}
-          exponent_tolerance: {$ref: "#/properties/studies/$defs/nonneg"}
-          covariance_diff_tolerance_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          zero_error_3d_tolerance_m: {$ref: "#/properties/studies/$defs/nonneg"}
-          field_tolerance_rel: {$ref: "#/properties/studies/$defs/nonneg"}
+          ci_level:
+            description: Monte Carlo interval level (probability)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+          ks_fit_max:
+            description: KS distance below which a fitted distribution 'fits' (-)
+            type: number
+            exclusiveMinimum: 0
+          mean_offset_tolerance_m:
+            description: '''centred on the truth'': |mean - truth| (m)'
+            type: number
+            minimum: 0
+          bias_tolerance_m:
+            description: position-error bias values (m)
+            type: number
+            minimum: 0
+          fraction_tolerance:
+            description: shares and relative increases (absolute) (fraction)
+            type: number
+            minimum: 0
+          angle_tolerance_deg:
+            description: optimum angles (deg)
+            type: number
+            minimum: 0
+          distance_tolerance_m:
+            description: crossing distances (m)
+            type: number
+            minimum: 0
+          rms_rel_tolerance:
+            description: 3-D RMS values (beyond the Monte Carlo interval) (fraction)
+            type: number
+            minimum: 0
+          independence_rel_tolerance:
+            description: '''independent of distance'': max relative spread over distances (fraction)'
+            type: number
+            minimum: 0
+          covariance_rel_tolerance:
+            description: '''closed form fairly accurate'': max |MC - first order| / first order (fraction)'
+            type: number
+            minimum: 0
+          linearity_r2_min:
+            description: '''grows linearly'': minimum R^2 of a straight-line fit (-)'
+            type: number
+            minimum: 0
+            maximum: 1
+          exponent_tolerance:
+            description: power-law exponent of 'linear' growth (1 +- this) (-)
+            type: number
+            minimum: 0
+          covariance_diff_tolerance_m:
+            description: covariance mapping differences (m)
+            type: number
+            minimum: 0
+          zero_error_3d_tolerance_m:
+            description: 3-D zero-error points vs the printed (4-decimal) values (m)
+            type: number
+            minimum: 0
+          field_tolerance_rel:
+            description: Chapter 6 values (simulated stand-in recordings) (fraction)
+            type: number
+            minimum: 0
   pose:
+    description: 'Per observer: GPS track joined with the orientation stream.'
     type: object
     additionalProperties: false
-    required: [interpolation, output_rate_hz, gps_interpolation, max_gps_age_s, default_gps_sigma_m,
-               accuracy_confidence, vertical_sigma_factor, default_sigma_azimuth_deg,
-               default_sigma_elevation_deg]
+    required:
+    - interpolation
+    - output_rate_hz
+    - gps_interpolation
+    - max_gps_age_s
+    - default_gps_sigma_m
+    - accuracy_confidence
+    - vertical_sigma_factor
+    - default_sigma_azimuth_deg
+    - default_sigma_elevation_deg
     properties:
-      interpolation: {enum: [gps_at_orientation, orientation_at_gps]}
-      output_rate_hz: {type: number, minimum: 0, maximum: 1000}
-      gps_interpolation: {enum: [linear, hold]}
-      max_gps_age_s: {type: number, exclusiveMinimum: 0}
-      default_gps_sigma_m: {type: number, exclusiveMinimum: 0}
-      accuracy_confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-      vertical_sigma_factor: {type: number, exclusiveMinimum: 0}
-      default_sigma_azimuth_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
-      default_sigma_elevation_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
+      interpolation:
+        description: 'epochs: gps_at_orientation (orientation time line, GPS interpolated) | orientation_at_gps
+          (one per GPS fix, orientation slerped) (-)'
+        enum:
+        - gps_at_orientation
+        - orientation_at_gps
+      output_rate_hz:
+        description: 'gps_at_orientation: epoch rate (0 = every orientation sample) (Hz)'
+        type: number
+        minimum: 0
+        maximum: 1000
+      gps_interpolation:
+        description: 'gps_at_orientation: linear (between fixes, in ENU) | hold (latest fix) (-)'
+        enum:
+        - linear
+        - hold
+      max_gps_age_s:
+        description: epochs farther than this from a GPS fix are dropped (s)
+        type: number
+        exclusiveMinimum: 0
+      default_gps_sigma_m:
+        description: horizontal GPS sigma per axis for fixes without an accuracy (m)
+        type: number
+        exclusiveMinimum: 0
+      accuracy_confidence:
+        description: 'probability of a fix''s accuracy circle (Android: 68 %) (fraction)'
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+      vertical_sigma_factor:
+        description: vertical GPS sigma / horizontal GPS sigma (-)
+        type: number
+        exclusiveMinimum: 0
+      default_sigma_azimuth_deg:
+        description: pointing azimuth sigma where the fusion gives none (deg)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 180
+      default_sigma_elevation_deg:
+        description: pointing elevation sigma where the fusion gives none (deg)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 90
   pairing:
+    description: 'Per session: which epochs of the observers belong together.'
     type: object
     additionalProperties: false
-    required: [tolerance_s]
+    required:
+    - tolerance_s
     properties:
-      tolerance_s: {type: number, exclusiveMinimum: 0}
+      tolerance_s:
+        description: largest gap between matched epochs (session.yaml pairing_tolerance_s overrides) (s)
+        type: number
+        exclusiveMinimum: 0
   intersection:
+    description: 'Per session: lines of sight -> target estimates.'
     type: object
     additionalProperties: false
-    required: [methods, positions, min_angle_deg, surveyed_sigma_m]
+    required:
+    - methods
+    - positions
+    - min_angle_deg
+    - surveyed_sigma_m
     properties:
       methods:
+        description: 2d (report's law of sines), ls3d (3-D least squares), ls3d_weighted (inverse-variance
+          weights) (-)
         type: array
+        items:
+          enum:
+          - 2d
+          - ls3d
+          - ls3d_weighted
         minItems: 1
         uniqueItems: true
-        items: {enum: [2d, ls3d, ls3d_weighted]}
       positions:
+        description: 'observer positions: gps (poses) and/or surveyed (tape measure, needs target + surveyed)
+          (-)'
         type: array
+        items:
+          enum:
+          - gps
+          - surveyed
         minItems: 1
         uniqueItems: true
-        items: {enum: [gps, surveyed]}
-      min_angle_deg: {type: number, minimum: 0, exclusiveMaximum: 90}
-      surveyed_sigma_m: {type: number, exclusiveMinimum: 0}
+      min_angle_deg:
+        description: lines closer to parallel than this are flagged near_parallel and excluded (deg)
+        type: number
+        minimum: 0
+        exclusiveMaximum: 90
+      surveyed_sigma_m:
+        description: standard deviation of a surveyed (tape-measure) position per axis (m)
+        type: number
+        exclusiveMinimum: 0
   metrics:
+    description: 'Per session and summary: error statistics and figures.'
     type: object
     additionalProperties: false
-    required: [cep_levels, ellipse_confidence]
+    required:
+    - cep_levels
+    - ellipse_confidence
     properties:
       cep_levels:
+        description: CEP probabilities (columns cep50_m, cep95_m) (fraction)
         type: array
+        items:
+          type: number
+          exclusiveMinimum: 0
+          exclusiveMaximum: 1
         minItems: 1
         uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-      ellipse_confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      ellipse_confidence:
+        description: probability inside the error ellipses drawn in the figures (fraction)
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
   validation:
+    description: 'Ingest + validate stages: what a usable log is.'
     type: object
     additionalProperties: false
-    required: [required_streams, min_samples, acc_norm_min_mps2, acc_norm_max_mps2, gyro_max_rad_s,
-               mag_min_uT, mag_max_uT, lat_range_deg, lon_range_deg, alt_range_m,
-               reject_null_island, ori_norm_tolerance, max_nan_fraction, gap_threshold_s,
-               gps_gap_threshold_s, clock_disagreement_s, correct_power_of_two_offsets,
-               power_of_two_min_exponent, foreign_time_base, max_gaps_listed, kind_overrides]
+    required:
+    - required_streams
+    - min_samples
+    - acc_norm_min_mps2
+    - acc_norm_max_mps2
+    - gyro_max_rad_s
+    - mag_min_uT
+    - mag_max_uT
+    - lat_range_deg
+    - lon_range_deg
+    - alt_range_m
+    - reject_null_island
+    - ori_norm_tolerance
+    - max_nan_fraction
+    - gap_threshold_s
+    - gps_gap_threshold_s
+    - clock_disagreement_s
+    - correct_power_of_two_offsets
+    - power_of_two_min_exponent
+    - foreign_time_base
+    - max_gaps_listed
+    - kind_overrides
     properties:
       required_streams:
+        description: streams each session kind needs; gyr optional for field tests
         type: object
         additionalProperties: false
-        required: [field_test, magnetometer_sweep, gyro_stationary, gps_static]
+        required:
+        - field_test
+        - magnetometer_sweep
+        - gyro_stationary
+        - gps_static
         properties:
-          field_test: &stream_list
+          field_test:
+            description: streams a field_test session needs (-)
             type: array
+            items:
+              enum:
+              - acc
+              - gyr
+              - mag
+              - gps
+              - ori
             uniqueItems: true
-            items: {enum: [acc, gyr, mag, gps, ori]}
-          magnetometer_sweep: *stream_list
-          gyro_stationary: *stream_list
-          gps_static: *stream_list
+          magnetometer_sweep:
+            description: streams a magnetometer_sweep session needs (-)
+            type: array
+            items:
+              enum:
+              - acc
+              - gyr
+              - mag
+              - gps
+              - ori
+            uniqueItems: true
+          gyro_stationary:
+            description: streams a gyro_stationary session needs (-)
+            type: array
+            items:
+              enum:
+              - acc
+              - gyr
+              - mag
+              - gps
+              - ori
+            uniqueItems: true
+          gps_static:
+            description: streams a gps_static session needs (-)
+            type: array
+            items:
+              enum:
+              - acc
+              - gyr
+              - mag
+              - gps
+              - ori
+            uniqueItems: true
       min_samples:
+        description: fewest finite samples of a required stream inside window_s
         type: object
         additionalProperties: false
-        required: [acc, gyr, mag, gps, ori]
+        required:
+        - acc
+        - gyr
+        - mag
+        - gps
+        - ori
         properties:
-          acc: {type: integer, minimum: 1}
-          gyr: {type: integer, minimum: 1}
-          mag: {type: integer, minimum: 1}
-          gps: {type: integer, minimum: 1}
-          ori: {type: integer, minimum: 1}
-      acc_norm_min_mps2: {type: number, minimum: 0}
-      acc_norm_max_mps2: {type: number, exclusiveMinimum: 0}
-      gyro_max_rad_s: {type: number, exclusiveMinimum: 0}
-      mag_min_uT: {type: number, minimum: 0}
-      mag_max_uT: {type: number, exclusiveMinimum: 0}
+          acc:
+            description: fewest finite accelerometer samples inside window_s (count)
+            type: integer
+            minimum: 1
+          gyr:
+            description: fewest finite gyroscope samples inside window_s (count)
+            type: integer
+            minimum: 1
+          mag:
+            description: fewest finite magnetometer samples inside window_s (count)
+            type: integer
+            minimum: 1
+          gps:
+            description: fewest finite GPS samples inside window_s (count)
+            type: integer
+            minimum: 1
+          ori:
+            description: fewest finite rotation-vector samples inside window_s (count)
+            type: integer
+            minimum: 1
+      acc_norm_min_mps2:
+        description: accelerometer |a| below this is rejected (free fall / dead sensor) (m/s^2)
+        type: number
+        minimum: 0
+      acc_norm_max_mps2:
+        description: '|a| above this (beyond an 8 g full scale) is rejected (m/s^2)'
+        type: number
+        exclusiveMinimum: 0
+      gyro_max_rad_s:
+        description: gyroscope |w| above this (2000 deg/s full scale) is rejected (rad/s)
+        type: number
+        exclusiveMinimum: 0
+      mag_min_uT:
+        description: magnetometer |m| below this is rejected (uT)
+        type: number
+        minimum: 0
+      mag_max_uT:
+        description: '|m| above this is rejected (Earth 25..65 uT plus hard iron) (uT)'
+        type: number
+        exclusiveMinimum: 0
       lat_range_deg:
-        {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: -90, maximum: 90}}
+        description: accepted GPS latitudes (deg)
+        type: array
+        items:
+          type: number
+          minimum: -90
+          maximum: 90
+        minItems: 2
+        maxItems: 2
       lon_range_deg:
-        {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: -180, maximum: 180}}
-      alt_range_m: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
-      reject_null_island: {type: boolean}
-      ori_norm_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1}
-      max_nan_fraction: {type: number, minimum: 0, maximum: 1}
-      gap_threshold_s: {type: number, exclusiveMinimum: 0}
-      gps_gap_threshold_s: {type: number, exclusiveMinimum: 0}
-      clock_disagreement_s: {type: number, exclusiveMinimum: 0}
-      correct_power_of_two_offsets: {type: boolean}
-      power_of_two_min_exponent: {type: integer, minimum: 1, maximum: 40}
-      foreign_time_base: {enum: [fail, align_start]}
-      max_gaps_listed: {type: integer, minimum: 0}
+        description: accepted GPS longitudes (deg)
+        type: array
+        items:
+          type: number
+          minimum: -180
+          maximum: 180
+        minItems: 2
+        maxItems: 2
+      alt_range_m:
+        description: accepted GPS altitudes (NaN altitude is kept) (m)
+        type: array
+        items:
+          type: number
+        minItems: 2
+        maxItems: 2
+      reject_null_island:
+        description: drop fixes at exactly lat = lon = 0 (a receiver's 'no fix') (bool)
+        type: boolean
+      ori_norm_tolerance:
+        description: rotation-vector quaternion rejected when | |q| - 1 | exceeds this (-)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+      max_nan_fraction:
+        description: a required stream with a larger fraction of NaN rows is not usable (fraction)
+        type: number
+        minimum: 0
+        maximum: 1
+      gap_threshold_s:
+        description: 'inertial streams: a step between samples longer than this is a gap (s)'
+        type: number
+        exclusiveMinimum: 0
+      gps_gap_threshold_s:
+        description: 'GPS: a step between fixes longer than this is a gap (s)'
+        type: number
+        exclusiveMinimum: 0
+      clock_disagreement_s:
+        description: streams whose first/last stamps differ by more than this disagree (s)
+        type: number
+        exclusiveMinimum: 0
+      correct_power_of_two_offsets:
+        description: shift a stream offset by exactly 2^k s (within the above) back (bool)
+        type: boolean
+      power_of_two_min_exponent:
+        description: smallest k of an offset 2^k s that is corrected (2^10 s = 17 min) (exponent)
+        type: integer
+        minimum: 1
+        maximum: 40
+      foreign_time_base:
+        description: 'a stream on Unix time in a boot-time log (or reverse): fail | align_start (-)'
+        enum:
+        - fail
+        - align_start
+      max_gaps_listed:
+        description: longest gaps listed per stream in validation.json (count)
+        type: integer
+        minimum: 0
       kind_overrides:
+        description: per session kind, limits replacing the ones above (same keys, units)
         type: object
         additionalProperties: false
         properties:
-          field_test: &kind_override
+          field_test:
+            description: limits for field tests
             type: object
             additionalProperties: false
             properties:
-              acc_norm_min_mps2: {type: number, minimum: 0}
-              acc_norm_max_mps2: {type: number, exclusiveMinimum: 0}
-              gyro_max_rad_s: {type: number, exclusiveMinimum: 0}
-              mag_min_uT: {type: number, minimum: 0}
-              mag_max_uT: {type: number, exclusiveMinimum: 0}
-              max_nan_fraction: {type: number, minimum: 0, maximum: 1}
-              clock_disagreement_s: {type: number, exclusiveMinimum: 0}
-          magnetometer_sweep: *kind_override
-          gyro_stationary: *kind_override
-          gps_static: *kind_override
+              acc_norm_min_mps2:
+                description: accelerometer |a| below this is rejected (m/s^2)
+                type: number
+                minimum: 0
+              acc_norm_max_mps2:
+                description: '|a| above this is rejected (m/s^2)'
+                type: number
+                exclusiveMinimum: 0
+              gyro_max_rad_s:
+                description: gyroscope |w| above this is rejected (rad/s)
+                type: number
+                exclusiveMinimum: 0
+              mag_min_uT:
+                description: magnetometer |m| below this is rejected (uT)
+                type: number
+                minimum: 0
+              mag_max_uT:
+                description: '|m| above this is rejected (uT)'
+                type: number
+                exclusiveMinimum: 0
+              max_nan_fraction:
+                description: largest NaN fraction of a required stream (fraction)
+                type: number
+                minimum: 0
+                maximum: 1
+              clock_disagreement_s:
+                description: streams whose first/last stamps differ more disagree (s)
+                type: number
+                exclusiveMinimum: 0
+          magnetometer_sweep:
+            description: raw sweep readings include the hard-iron offset, which can nearly cancel the
+              Earth's field, so only near-zero readings (a dead sensor) are rejected
+            type: object
+            additionalProperties: false
+            properties:
+              acc_norm_min_mps2:
+                description: accelerometer |a| below this is rejected (m/s^2)
+                type: number
+                minimum: 0
+              acc_norm_max_mps2:
+                description: '|a| above this is rejected (m/s^2)'
+                type: number
+                exclusiveMinimum: 0
+              gyro_max_rad_s:
+                description: gyroscope |w| above this is rejected (rad/s)
+                type: number
+                exclusiveMinimum: 0
+              mag_min_uT:
+                description: magnetometer |m| below this is rejected (uT)
+                type: number
+                minimum: 0
+              mag_max_uT:
+                description: '|m| above this is rejected (uT)'
+                type: number
+                exclusiveMinimum: 0
+              max_nan_fraction:
+                description: largest NaN fraction of a required stream (fraction)
+                type: number
+                minimum: 0
+                maximum: 1
+              clock_disagreement_s:
+                description: streams whose first/last stamps differ more disagree (s)
+                type: number
+                exclusiveMinimum: 0
+          gyro_stationary:
+            description: limits for stationary gyroscope logs
+            type: object
+            additionalProperties: false
+            properties:
+              acc_norm_min_mps2:
+                description: accelerometer |a| below this is rejected (m/s^2)
+                type: number
+                minimum: 0
+              acc_norm_max_mps2:
+                description: '|a| above this is rejected (m/s^2)'
+                type: number
+                exclusiveMinimum: 0
+              gyro_max_rad_s:
+                description: gyroscope |w| above this is rejected (rad/s)
+                type: number
+                exclusiveMinimum: 0
+              mag_min_uT:
+                description: magnetometer |m| below this is rejected (uT)
+                type: number
+                minimum: 0
+              mag_max_uT:
+                description: '|m| above this is rejected (uT)'
+                type: number
+                exclusiveMinimum: 0
+              max_nan_fraction:
+                description: largest NaN fraction of a required stream (fraction)
+                type: number
+                minimum: 0
+                maximum: 1
+              clock_disagreement_s:
+                description: streams whose first/last stamps differ more disagree (s)
+                type: number
+                exclusiveMinimum: 0
+          gps_static:
+            description: limits for GPS-on-a-marker logs
+            type: object
+            additionalProperties: false
+            properties:
+              acc_norm_min_mps2:
+                description: accelerometer |a| below this is rejected (m/s^2)
+                type: number
+                minimum: 0
+              acc_norm_max_mps2:
+                description: '|a| above this is rejected (m/s^2)'
+                type: number
+                exclusiveMinimum: 0
+              gyro_max_rad_s:
+                description: gyroscope |w| above this is rejected (rad/s)
+                type: number
+                exclusiveMinimum: 0
+              mag_min_uT:
+                description: magnetometer |m| below this is rejected (uT)
+                type: number
+                minimum: 0
+              mag_max_uT:
+                description: '|m| above this is rejected (uT)'
+                type: number
+                exclusiveMinimum: 0
+              max_nan_fraction:
+                description: largest NaN fraction of a required stream (fraction)
+                type: number
+                minimum: 0
+                maximum: 1
+              clock_disagreement_s:
+                description: streams whose first/last stamps differ more disagree (s)
+                type: number
+                exclusiveMinimum: 0
   calibration:
+    description: 'Calibrate stage (report Section 4.1): per observer of every field test, and the calibration
+      sessions.'
     type: object
     additionalProperties: false
-    required: [resample_hz, zero_phase, lowpass, highpass_gyro, magnetometer, gyro_bias]
+    required:
+    - resample_hz
+    - zero_phase
+    - lowpass
+    - highpass_gyro
+    - magnetometer
+    - gyro_bias
     properties:
-      resample_hz: {type: [number, "null"], exclusiveMinimum: 0}
-      zero_phase: {type: boolean}
-      lowpass: &butterworth
+      resample_hz:
+        description: rate of the common acc/gyr/mag time grid; null = the accelerometer's median rate
+          (Hz)
+        type:
+        - number
+        - 'null'
+        exclusiveMinimum: 0
+      zero_phase:
+        description: Butterworth filters forward-backward (true, zero phase) or causal (false) (bool)
+        type: boolean
+      lowpass:
+        description: 'accelerometer + magnetometer low-pass (report: 4th order, 25 Hz)'
         type: object
         additionalProperties: false
-        required: [enabled, order, cutoff_hz]
+        required:
+        - enabled
+        - order
+        - cutoff_hz
         properties:
-          enabled: {type: boolean}
-          order: {type: integer, minimum: 1, maximum: 10}
-          cutoff_hz: {type: number, exclusiveMinimum: 0}
-      highpass_gyro: *butterworth
+          enabled:
+            description: apply it (bool)
+            type: boolean
+          order:
+            description: Butterworth order (count)
+            type: integer
+            minimum: 1
+            maximum: 10
+          cutoff_hz:
+            description: cut-off frequency (must be below half the grid rate) (Hz)
+            type: number
+            exclusiveMinimum: 0
+      highpass_gyro:
+        description: 'gyroscope high-pass (report: 4th order, 0.001 Hz); off: it removes real slow rotation'
+        type: object
+        additionalProperties: false
+        required:
+        - enabled
+        - order
+        - cutoff_hz
+        properties:
+          enabled:
+            description: apply it (bool)
+            type: boolean
+          order:
+            description: Butterworth order (count)
+            type: integer
+            minimum: 1
+            maximum: 10
+          cutoff_hz:
+            description: cut-off frequency (must be below half the grid rate) (Hz)
+            type: number
+            exclusiveMinimum: 0
       magnetometer:
+        description: hard/soft-iron calibration of magnetometer_sweep sessions
         type: object
         additionalProperties: false
-        required: [reference, min_samples, min_radius_ratio]
+        required:
+        - reference
+        - min_samples
+        - min_radius_ratio
         properties:
-          reference: {enum: [mean_radius, unit]}
-          min_samples: {type: integer, minimum: 9}
-          min_radius_ratio: {type: number, minimum: 0, maximum: 1}
+          reference:
+            description: 'corrected field strength: mean_radius (geometric mean of the radii) | unit (-)'
+            enum:
+            - mean_radius
+            - unit
+          min_samples:
+            description: fewest sweep samples accepted (count)
+            type: integer
+            minimum: 9
+          min_radius_ratio:
+            description: smallest / largest ellipsoid radius accepted (sweep coverage) (fraction)
+            type: number
+            minimum: 0
+            maximum: 1
       gyro_bias:
+        description: gyroscope bias subtracted before fusion
         type: object
         additionalProperties: false
-        required: [source, still_window_s, still_min_s, still_gyro_std_rad_s, still_acc_std_mps2]
+        required:
+        - source
+        - still_window_s
+        - still_min_s
+        - still_gyro_std_rad_s
+        - still_acc_std_mps2
         properties:
-          source: {enum: [auto, calibration, still, none]}
-          still_window_s: {type: number, exclusiveMinimum: 0}
-          still_min_s: {type: number, minimum: 0}
-          still_gyro_std_rad_s: {type: number, exclusiveMinimum: 0}
-          still_acc_std_mps2: {type: number, exclusiveMinimum: 0}
+          source:
+            description: auto (gyro_stationary session named in session.yaml, else a still span of the
+              log) | calibration | still | none (-)
+            enum:
+            - auto
+            - calibration
+            - still
+            - none
+          still_window_s:
+            description: moving window of the still-span detector (s)
+            type: number
+            exclusiveMinimum: 0
+          still_min_s:
+            description: shortest still span used (s)
+            type: number
+            minimum: 0
+          still_gyro_std_rad_s:
+            description: 'still: every gyroscope axis'' moving std below this (rad/s)'
+            type: number
+            exclusiveMinimum: 0
+          still_acc_std_mps2:
+            description: 'still: moving std of |a| below this (m/s^2)'
+            type: number
+            exclusiveMinimum: 0
   fusion:
+    description: 'Fuse stage: orientation per sample (quaternion device->ENU, true north) and pointing
+      angles.'
     type: object
     additionalProperties: false
-    required: [method, default_pointing_axis, declination_fallback_deg, report_ekf, smoother]
+    required:
+    - method
+    - default_pointing_axis
+    - declination_fallback_deg
+    - report_ekf
+    - smoother
     properties:
-      method: {enum: [report_ekf, smoother]}
-      default_pointing_axis: {type: array, minItems: 3, maxItems: 3, items: {type: number}}
-      declination_fallback_deg: {type: [number, "null"], minimum: -180, maximum: 180}
-      report_ekf:
-        type: object
-        additionalProperties: false
-        required: [noise, sigma_acc_mps2, sigma_mag_uT, sigma_gyro_rad_s,
-                   nogyro_attitude_walk_rad_sqrt_s, eps_reg]
-        properties:
-          noise: {enum: [estimate, given]}
-          sigma_acc_mps2: &sigma3 {type: array, minItems: 3, maxItems: 3, items: {type: number, exclusiveMinimum: 0}}
-          sigma_mag_uT: *sigma3
-          sigma_gyro_rad_s: *sigma3
-          nogyro_attitude_walk_rad_sqrt_s: {type: number, exclusiveMinimum: 0}
-          eps_reg: {type: number, exclusiveMinimum: 0}
-      smoother:
-        type: object
-        additionalProperties: false
-        required: [gyro_noise_rad_s_sqrt_hz, gyro_bias_rw_rad_s2_sqrt_hz, acc_noise_rad_sqrt_s,
-                   acc_gate_mps2, acc_deviation_noise_rad_sqrt_s_per_mps2, heading_noise_deg_sqrt_s,
-                   mag_norm_gate_uT, mag_dip_gate_deg, mag_gate_window_s, mag_norm_gate_mean_uT,
-                   mag_dip_gate_mean_deg, mag_gate_mad_factor, mag_lag, mag_max_lag_s,
-                   mag_tilt_coupling, mag_span_offsets, mag_span_min_s, mag_span_min_spread,
-                   nogyro_attitude_walk_rad_sqrt_s, init_window_s, sigma_init_attitude_deg,
-                   sigma_init_bias_rad_s, two_pass, smooth]
-        properties:
-          gyro_noise_rad_s_sqrt_hz: {type: number, exclusiveMinimum: 0}
-          gyro_bias_rw_rad_s2_sqrt_hz: {type: number, minimum: 0}
-          acc_noise_rad_sqrt_s: {type: number, exclusiveMinimum: 0}
-          acc_gate_mps2: {type: number, exclusiveMinimum: 0}
-          acc_deviation_noise_rad_sqrt_s_per_mps2: {type: number, minimum: 0}
-          heading_noise_deg_sqrt_s: {type: number, exclusiveMinimum: 0}
-          mag_norm_gate_uT: {type: number, exclusiveMinimum: 0}
-          mag_dip_gate_deg: {type: number, exclusiveMinimum: 0}
-          mag_gate_window_s: {type: number, minimum: 0}
-          mag_norm_gate_mean_uT: {type: number, exclusiveMinimum: 0}
-          mag_dip_gate_mean_deg: {type: number, exclusiveMinimum: 0}
-          mag_gate_mad_factor: {type: number, minimum: 0}
-          mag_lag:
-            oneOf:
-              - {const: auto}
-              - {type: number, minimum: -1, maximum: 1}
-          mag_max_lag_s: {type: number, exclusiveMinimum: 0, maximum: 1}
-          mag_tilt_coupling: {type: boolean}
-          mag_span_offsets: {type: boolean}
-          mag_span_min_s: {type: number, exclusiveMinimum: 0}
-          mag_span_min_spread: {type: number, minimum: 0, maximum: 1}
-          nogyro_attitude_walk_rad_sqrt_s: {type: number, exclusiveMinimum: 0}
-          init_window_s: {type: number, exclusiveMinimum: 0}
-          sigma_init_attitude_deg: {type: number, exclusiveMinimum: 0}
-          sigma_init_bias_rad_s: {type: number, exclusiveMinimum: 0}
-          two_pass: {type: boolean}
-          smooth: {type: boolean}
-  benchmarks:
-    type: object
-    additionalProperties: false
-    required: [broad_dir, methods, report_filters_variant, declination_deg, peers]
-    properties:
-      broad_dir: {type: string, minLength: 1}
-      methods:
+      method:
+        description: report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS)
+          (-)
+        enum:
+        - report_ekf
+        - smoother
+      default_pointing_axis:
+        description: device-frame pointing axis when session.yaml gives none (unit vector)
         type: array
+        items:
+          type: number
+        minItems: 3
+        maxItems: 3
+      declination_fallback_deg:
+        description: declination when session.yaml has none and WMM cannot be used (no GPS or no date);
+          null = error (deg east)
+        type:
+        - number
+        - 'null'
+        minimum: -180
+        maximum: 180
+      report_ekf:
+        description: the report's EKF
+        type: object
+        additionalProperties: false
+        required:
+        - noise
+        - sigma_acc_mps2
+        - sigma_mag_uT
+        - sigma_gyro_rad_s
+        - nogyro_attitude_walk_rad_sqrt_s
+        - eps_reg
+        properties:
+          noise:
+            description: estimate (variances over the log's still span, else the values below) | given
+              (-)
+            enum:
+            - estimate
+            - given
+          sigma_acc_mps2:
+            description: accelerometer noise std per axis (Eq. 4-12) (m/s^2)
+            type: array
+            items:
+              type: number
+              exclusiveMinimum: 0
+            minItems: 3
+            maxItems: 3
+          sigma_mag_uT:
+            description: magnetometer noise std per axis (Eq. 4-12) (uT)
+            type: array
+            items:
+              type: number
+              exclusiveMinimum: 0
+            minItems: 3
+            maxItems: 3
+          sigma_gyro_rad_s:
+            description: gyroscope noise std per axis (Eq. 4-12) (rad/s)
+            type: array
+            items:
+              type: number
+              exclusiveMinimum: 0
+            minItems: 3
+            maxItems: 3
+          nogyro_attitude_walk_rad_sqrt_s:
+            description: 'no gyroscope: attitude random-walk density (rad/sqrt(s))'
+            type: number
+            exclusiveMinimum: 0
+          eps_reg:
+            description: regularisation added to P^- + R before solving (it is singular along q) (-)
+            type: number
+            exclusiveMinimum: 0
+      smoother:
+        description: error-state Kalman filter with gyro-bias states, forward + RTS backward
+        type: object
+        additionalProperties: false
+        required:
+        - gyro_noise_rad_s_sqrt_hz
+        - gyro_bias_rw_rad_s2_sqrt_hz
+        - acc_noise_rad_sqrt_s
+        - acc_gate_mps2
+        - acc_deviation_noise_rad_sqrt_s_per_mps2
+        - heading_noise_deg_sqrt_s
+        - mag_norm_gate_uT
+        - mag_dip_gate_deg
+        - mag_gate_window_s
+        - mag_norm_gate_mean_uT
+        - mag_dip_gate_mean_deg
+        - mag_gate_mad_factor
+        - mag_lag
+        - mag_max_lag_s
+        - mag_tilt_coupling
+        - mag_span_offsets
+        - mag_span_min_s
+        - mag_span_min_spread
+        - nogyro_attitude_walk_rad_sqrt_s
+        - init_window_s
+        - sigma_init_attitude_deg
+        - sigma_init_bias_rad_s
+        - two_pass
+        - smooth
+        properties:
+          gyro_noise_rad_s_sqrt_hz:
+            description: angle random walk of the gyroscope (rad/s/sqrt(Hz))
+            type: number
+            exclusiveMinimum: 0
+          gyro_bias_rw_rad_s2_sqrt_hz:
+            description: gyroscope-bias random walk (rad/s^2/sqrt(Hz))
+            type: number
+            minimum: 0
+          acc_noise_rad_sqrt_s:
+            description: gravity-direction noise density (time constant = this / gyro noise, s) (rad*sqrt(s))
+            type: number
+            exclusiveMinimum: 0
+          acc_gate_mps2:
+            description: 'linear-acceleration gate: skip the accelerometer beyond this | |a| - g | (m/s^2)'
+            type: number
+            exclusiveMinimum: 0
+          acc_deviation_noise_rad_sqrt_s_per_mps2:
+            description: extra gravity-direction noise density per m/s^2 of | |a| - g | (rad*sqrt(s)/(m/s^2))
+            type: number
+            minimum: 0
+          heading_noise_deg_sqrt_s:
+            description: magnetometer-heading noise density (deg*sqrt(s))
+            type: number
+            exclusiveMinimum: 0
+          mag_norm_gate_uT:
+            description: 'magnetic-disturbance gate: skip the magnetometer beyond this | |m| - median
+              |m| | (uT)'
+            type: number
+            exclusiveMinimum: 0
+          mag_dip_gate_deg:
+            description: '... or beyond this dip-angle deviation from the median dip (deg)'
+            type: number
+            exclusiveMinimum: 0
+          mag_gate_window_s:
+            description: 'second pass: averaging window of the disturbance test (s)'
+            type: number
+            minimum: 0
+          mag_norm_gate_mean_uT:
+            description: '... gate on the window mean of |m| - median |m| (uT)'
+            type: number
+            exclusiveMinimum: 0
+          mag_dip_gate_mean_deg:
+            description: '... gate on the window mean of the dip deviation (deg)'
+            type: number
+            exclusiveMinimum: 0
+          mag_gate_mad_factor:
+            description: '... gates widened to at least this many robust sigmas of the window means (count)'
+            type: number
+            minimum: 0
+          mag_lag:
+            description: 'magnetometer delay behind the gyroscope: auto (estimated from the data) or a
+              number (s)'
+            oneOf:
+            - enum:
+              - auto
+            - type: number
+            minimum: -1
+            maximum: 1
+          mag_max_lag_s:
+            description: search range of the automatic delay (s)
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+          mag_tilt_coupling:
+            description: full heading linearisation (the magnetometer also informs tilt) (bool)
+            type: boolean
+          mag_span_offsets:
+            description: re-admit disturbed spans explained by a constant device-frame offset (attached
+              magnet) (bool)
+            type: boolean
+          mag_span_min_s:
+            description: '... spans at least this long (s)'
+            type: number
+            exclusiveMinimum: 0
+          mag_span_min_spread:
+            description: '... with field directions spread at least this much (1 - mean resultant length)
+              (-)'
+            type: number
+            minimum: 0
+            maximum: 1
+          nogyro_attitude_walk_rad_sqrt_s:
+            description: 'no gyroscope: attitude random-walk density (rad/sqrt(s))'
+            type: number
+            exclusiveMinimum: 0
+          init_window_s:
+            description: initial attitude from the mean acc/mag of this first span (s)
+            type: number
+            exclusiveMinimum: 0
+          sigma_init_attitude_deg:
+            description: initial attitude std (deg)
+            type: number
+            exclusiveMinimum: 0
+          sigma_init_bias_rad_s:
+            description: initial gyro-bias std (rad/s)
+            type: number
+            exclusiveMinimum: 0
+          two_pass:
+            description: second pass with the delay and disturbance mask found by the first (bool)
+            type: boolean
+          smooth:
+            description: 'run the RTS backward pass (false: forward filter only) (bool)'
+            type: boolean
+  benchmarks:
+    description: 'The BROAD benchmark of the fusion methods: reports/benchmarks/.'
+    type: object
+    additionalProperties: false
+    required:
+    - broad_dir
+    - methods
+    - report_filters_variant
+    - declination_deg
+    - peers
+    properties:
+      broad_dir:
+        description: folder whose *.mat BROAD trials are scored (path)
+        type: string
+        minLength: 1
+      methods:
+        description: our methods scored, on the calibrate stage's output (-)
+        type: array
+        items:
+          enum:
+          - report_ekf
+          - smoother
         minItems: 1
         uniqueItems: true
-        items: {enum: [report_ekf, smoother]}
-      report_filters_variant: {type: boolean}
-      declination_deg: {type: number, minimum: -180, maximum: 180}
+      report_filters_variant:
+        description: also score report_ekf on the report's full pre-filtering (gyro high-pass on) (bool)
+        type: boolean
+      declination_deg:
+        description: BROAD's ENU frame is aligned with the local magnetic field (deg)
+        type: number
+        minimum: -180
+        maximum: 180
       peers:
+        description: peer libraries scored on the raw streams when installed
         type: object
         additionalProperties: false
-        required: [vqf_offline, vqf_online, imufusion]
+        required:
+        - vqf_offline
+        - vqf_online
+        - imufusion
         properties:
-          vqf_offline: {type: boolean}
-          vqf_online: {type: boolean}
-          imufusion: {type: boolean}
+          vqf_offline:
+            description: score VQF's offline filter (bool)
+            type: boolean
+          vqf_online:
+            description: score VQF's online filter (bool)
+            type: boolean
+          imufusion:
+            description: score imufusion's AHRS (bool)
+            type: boolean

@@ -17,6 +17,7 @@ COMMANDS = {
     "validate": "read and validate sensor logs or session folders, print a summary per stream",
     "simulate": "write a simulated session folder (logs + session.yaml) and its truth file",
     "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
+    "config-schema": "print, write or check the config schema generated from the settings",
 }
 
 
