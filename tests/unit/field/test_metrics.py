@@ -25,6 +25,7 @@ from sightline.geodesy import (
     surveyed_position_enu,
 )
 from sightline.provenance import read_provenance
+from sightline.settings.field import Metrics
 
 TARGET = (42.4890544777778, -71.8867415611111, 611.0)
 
@@ -369,6 +370,12 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         prov["stage"] == "pose" and prov["params"]["interpolation"] == cfg["pose"]["interpolation"]
     )
     assert set(prov["inputs"]) == {str(inter / "A/orientation.parquet"), *gps_files}
+    # the typed sections record the same plain mapping the rule passed
+    assert prov["params"] == {**cfg["pose"], "origin": prov["params"]["origin"]}
+    recorded = read_provenance(isect_out.intersections)["params"]
+    assert {k: recorded[k] for k in cfg["intersection"]} == cfg["intersection"]
+    recorded = read_provenance(pair_out.pairs)["params"]
+    assert recorded["tolerance_s"] == cfg["pairing"]["tolerance_s"]
     metrics = pl.read_csv(out.metrics_csv)
     assert metrics.height == 6  # 3 methods x (gps, surveyed)
     m2d = metrics.filter((pl.col("method") == "2d") & (pl.col("positions") == "gps")).row(
@@ -492,7 +499,7 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
         pl.read_parquet(pair_out.pairs),
         {o: pl.read_parquet(p) for o, p in zip(geometry, poses, strict=True)},
         {o: pl.read_parquet(g) for o, g in zip(geometry, gps_files, strict=True)},
-        cfg["metrics"],
+        Metrics.from_mapping(cfg["metrics"], "metrics"),
         sess,
     )
     assert metrics.height == 4 * 3 * 2 and obs.height == 3

@@ -5,12 +5,26 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sightline.field.pairing import PAIRS_SCHEMA, clock_shift_s, observer_sets, pair_epochs
+from sightline.field.pairing import (
+    PAIRS_SCHEMA,
+    clock_shift_s,
+    observer_sets,
+    pair_epochs,
+    tolerance_s,
+)
+from sightline.settings.field import Pairing
 
 
 def test_observer_sets_pairs_then_joint():
     assert observer_sets(["A", "B"]) == [("A", "B")]
     assert observer_sets(["A", "B", "C"]) == [("A", "B"), ("A", "C"), ("B", "C"), ("A", "B", "C")]
+
+
+def test_session_tolerance_overrides_the_config():
+    cfg = Pairing.from_mapping({"tolerance_s": 0.2}, "pairing")
+    assert tolerance_s(cfg, None) == 0.2
+    assert tolerance_s(cfg, 0.05) == 0.05
+    assert tolerance_s(Pairing(), None) == Pairing().tolerance_s
 
 
 def test_elapsed_pairing_of_identical_grids_pairs_everything():

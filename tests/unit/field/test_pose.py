@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import polars as pl
@@ -12,19 +13,23 @@ from sightline import quaternion as quat
 from sightline.errors import LogError
 from sightline.field.pose import POSE_COLUMNS, accuracy_to_sigma_m, build_pose, session_origin
 from sightline.geodesy import enu_to_azel, enu_to_geodetic
+from sightline.settings.field import Pose
 
 ORIGIN = (42.4890544777778, -71.8867415611111, 611.0)
-PARAMS = {
-    "interpolation": "orientation_at_gps",
-    "output_rate_hz": 10.0,
-    "gps_interpolation": "linear",
-    "max_gps_age_s": 5.0,
-    "default_gps_sigma_m": 2.5,
-    "accuracy_confidence": 0.68,
-    "vertical_sigma_factor": 1.5,
-    "default_sigma_azimuth_deg": 1.0,
-    "default_sigma_elevation_deg": 2.0,
-}
+PARAMS = Pose.from_mapping(
+    {
+        "interpolation": "orientation_at_gps",
+        "output_rate_hz": 10.0,
+        "gps_interpolation": "linear",
+        "max_gps_age_s": 5.0,
+        "default_gps_sigma_m": 2.5,
+        "accuracy_confidence": 0.68,
+        "vertical_sigma_factor": 1.5,
+        "default_sigma_azimuth_deg": 1.0,
+        "default_sigma_elevation_deg": 2.0,
+    },
+    "pose",
+)
 
 
 def orientation_frame(t, yaw_deg, pitch_deg=0.0, axis=(0.0, 1.0, 0.0), sigma=0.5):
@@ -122,7 +127,7 @@ def test_gps_at_orientation_interpolates_or_holds_the_position():
     fixes = np.array([1.0, 2.0, 3.0, 4.0])
     enu = np.column_stack([np.zeros(4), fixes * 2.0, np.zeros(4)])  # 2 m/s north
     gps = gps_frame(fixes, enu, accuracy=[1.0, 2.0, 3.0, 4.0])
-    lin = build_pose(ori, gps, ORIGIN, {**PARAMS, "interpolation": "gps_at_orientation"})
+    lin = build_pose(ori, gps, ORIGIN, replace(PARAMS, interpolation="gps_at_orientation"))
     assert lin["t_s"][0] == pytest.approx(1.0) and lin["t_s"][-1] == pytest.approx(4.0)
     np.testing.assert_allclose(np.diff(lin["t_s"].to_numpy()), 0.1, atol=1e-9)
     np.testing.assert_allclose(lin["n_m"], 2.0 * lin["t_s"].to_numpy(), atol=1e-3)
@@ -132,7 +137,7 @@ def test_gps_at_orientation_interpolates_or_holds_the_position():
         ori,
         gps,
         ORIGIN,
-        {**PARAMS, "interpolation": "gps_at_orientation", "gps_interpolation": "hold"},
+        replace(PARAMS, interpolation="gps_at_orientation", gps_interpolation="hold"),
     )
     assert hold["t_s"][-1] == pytest.approx(5.9)
     expected = 2.0 * np.minimum(np.floor(hold["t_s"].to_numpy() + 1e-9), 4.0)
@@ -142,12 +147,12 @@ def test_gps_at_orientation_interpolates_or_holds_the_position():
         ori,
         gps,
         ORIGIN,
-        {
-            **PARAMS,
-            "interpolation": "gps_at_orientation",
-            "gps_interpolation": "hold",
-            "max_gps_age_s": 0.55,
-        },
+        replace(
+            PARAMS,
+            interpolation="gps_at_orientation",
+            gps_interpolation="hold",
+            max_gps_age_s=0.55,
+        ),
     )
     assert short["t_s"][-1] == pytest.approx(4.5)
 
@@ -157,7 +162,7 @@ def test_every_orientation_sample_when_rate_is_zero():
     ori = orientation_frame(t, yaw_deg=45.0)
     gps = gps_frame(np.array([0.0, 3.0]), np.zeros((2, 3)))
     pose = build_pose(
-        ori, gps, ORIGIN, {**PARAMS, "interpolation": "gps_at_orientation", "output_rate_hz": 0}
+        ori, gps, ORIGIN, replace(PARAMS, interpolation="gps_at_orientation", output_rate_hz=0)
     )
     np.testing.assert_allclose(pose["t_s"], t)
 

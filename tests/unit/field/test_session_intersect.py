@@ -16,14 +16,18 @@ from sightline.field.intersect import (
 )
 from sightline.field.pairing import pair_epochs
 from sightline.geodesy import enu_to_azel, enu_to_geodetic, surveyed_position_enu
+from sightline.settings.field import Intersection
 
 ORIGIN = (42.4890544777778, -71.8867415611111, 611.0)
-PARAMS = {
-    "methods": ["2d", "ls3d", "ls3d_weighted"],
-    "positions": ["gps", "surveyed"],
-    "min_angle_deg": 10.0,
-    "surveyed_sigma_m": 0.1,
-}
+PARAMS = Intersection.from_mapping(
+    {
+        "methods": ["2d", "ls3d", "ls3d_weighted"],
+        "positions": ["gps", "surveyed"],
+        "min_angle_deg": 10.0,
+        "surveyed_sigma_m": 0.1,
+    },
+    "intersection",
+)
 
 
 def lines_at(target, observers, sig_pos=0.5, sig_ang=1.0, az_err=None):

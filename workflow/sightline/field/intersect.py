@@ -24,7 +24,7 @@ separates the orientation error from the GPS error.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, get_args, get_type_hints
 
 import numpy as np
 import polars as pl
@@ -48,9 +48,10 @@ from sightline.geodesy import (
     surveyed_position_enu,
     wrap_deg,
 )
+from sightline.settings.field import Intersection
 
-METHODS = ("2d", "ls3d", "ls3d_weighted")
-POSITIONS = ("gps", "surveyed")
+#: The ``intersection.methods`` (declared once, in :class:`~sightline.settings.field.Intersection`).
+METHODS = get_args(get_args(get_type_hints(Intersection)["methods"])[0])
 
 #: Columns of ``intersections.parquet`` carried over from ``pairs.parquet``.
 KEY_FROM_PAIRS = ("set_id", "epoch")
@@ -311,7 +312,7 @@ def _observer_positions(
     cols: Mapping[str, NDArray[np.float64]],
     observers: Sequence[str],
     poses: Mapping[str, pl.DataFrame],
-    params: Mapping[str, Any],
+    surveyed_sigma_m: float,
     target_enu: NDArray[np.float64] | None,
     surveyed: Mapping[str, Mapping[str, float]],
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
@@ -330,7 +331,7 @@ def _observer_positions(
     if sp is None:
         return None
     p = np.broadcast_to(sp, p_gps.shape).copy()
-    return p, np.full(p.shape, float(params["surveyed_sigma_m"]))
+    return p, np.full(p.shape, float(surveyed_sigma_m))
 
 
 def _solution_frame(
@@ -383,7 +384,7 @@ def intersect_session(
     pairs: pl.DataFrame,
     poses: Mapping[str, pl.DataFrame],
     origin: tuple[float, float, float],
-    params: Mapping[str, Any],
+    cfg: Intersection,
     target_enu: NDArray[np.float64] | None = None,
     surveyed: Mapping[str, Mapping[str, float]] | None = None,
 ) -> tuple[pl.DataFrame, dict[str, Any]]:
@@ -397,9 +398,9 @@ def intersect_session(
         ``pose.parquet`` of each observer (row order as referenced by ``pose_row``).
     origin : (lat_deg, lon_deg, alt_m)
         ENU origin shared by the poses.
-    params : mapping
-        The ``intersection`` config section: ``methods``, ``positions``, ``min_angle_deg``,
-        ``surveyed_sigma_m``.
+    cfg : sightline.settings.field.Intersection
+        The ``intersection`` config section (``methods``, ``positions``, ``min_angle_deg``,
+        ``surveyed_sigma_m``).
     target_enu : ndarray (3,), optional
         The target in the session ENU frame (needed for surveyed positions).
     surveyed : mapping observer -> {distance_m, bearing_deg[, height_m]}, optional
@@ -418,9 +419,9 @@ def intersect_session(
     for sid in sorted(pairs["set_id"].unique().to_list()) if pairs.height else []:
         grp = pairs.filter(pl.col("set_id") == sid).sort("epoch")
         observers, cols = _set_lines(grp, poses)
-        for positions in params["positions"]:
+        for positions in cfg.positions:
             where = _observer_positions(
-                positions, cols, observers, poses, params, target_enu, surveyed
+                positions, cols, observers, poses, cfg.surveyed_sigma_m, target_enu, surveyed
             )
             if where is None:
                 counts["skipped"][f"{sid}/*/surveyed"] = (
@@ -436,8 +437,8 @@ def intersect_session(
                 cols["sigma_azimuth_deg"],
                 cols["sigma_elevation_deg"],
             )
-            for method in params["methods"]:
-                sol = solve_lines(lines, method, params["min_angle_deg"])
+            for method in cfg.methods:
+                sol = solve_lines(lines, method, cfg.min_angle_deg)
                 frames.append(_solution_frame(grp, method, positions, sol, p, origin))
                 counts["groups"][f"{sid}/{method}/{positions}"] = _group_counts(sol)
     out = pl.concat(frames) if frames else pl.DataFrame(schema=INTERSECTIONS_SCHEMA)

@@ -21,6 +21,8 @@ import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from sightline.settings.field import Pairing
+
 PAIRING_MODES = ("elapsed", "clock")
 
 PAIRS_SCHEMA = {
@@ -205,6 +207,25 @@ def pair_epochs(
         )
     pairs = pl.concat(rows) if rows else pl.DataFrame(schema=PAIRS_SCHEMA)
     return pairs, report
+
+
+def tolerance_s(cfg: Pairing, session_tolerance_s: float | None) -> float:
+    """The pairing tolerance of a session, s: session.yaml's ``pairing_tolerance_s`` when
+    given, else the config's ``pairing.tolerance_s``.
+
+    Parameters
+    ----------
+    cfg : sightline.settings.field.Pairing
+        The ``pairing`` config section.
+    session_tolerance_s : float or None
+        session.yaml's ``pairing_tolerance_s``, s (None when the session does not set it).
+
+    Returns
+    -------
+    float
+        The value as given (an integer in the YAML stays one: it is recorded as is).
+    """
+    return session_tolerance_s if session_tolerance_s is not None else cfg.tolerance_s
 
 
 def clock_shift_s(

@@ -20,8 +20,8 @@ pointing axis the observer used.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
+from typing import get_args, get_type_hints
 
 import numpy as np
 import polars as pl
@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from sightline import quaternion as quat
 from sightline.errors import LogError
 from sightline.geodesy import azel_to_enu, enu_to_azel, enu_to_geodetic, geodetic_to_enu
+from sightline.settings.field import Pose
 
 #: Position of the observer in the session ENU frame, m, and its standard deviations.
 ENU_COLUMNS = ("e_m", "n_m", "u_m")
@@ -54,8 +55,8 @@ POSE_COLUMNS = (
     *ORIGIN_COLUMNS,
 )
 
-INTERPOLATION_MODES = ("orientation_at_gps", "gps_at_orientation")
-GPS_INTERPOLATION = ("linear", "hold")
+#: The ``pose.interpolation`` modes (declared once, in :class:`~sightline.settings.field.Pose`).
+INTERPOLATION_MODES = get_args(get_type_hints(Pose)["interpolation"])
 
 
 def empty_pose() -> pl.DataFrame:
@@ -145,7 +146,7 @@ def _interp_gps(
 
 
 def _usable_orientation(
-    orientation: pl.DataFrame, params: Mapping[str, Any]
+    orientation: pl.DataFrame, cfg: Pose
 ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """The orientation samples a pose can use, as arrays.
 
@@ -179,13 +180,13 @@ def _usable_orientation(
     sig = np.column_stack(
         [ori[c].fill_null(np.nan).to_numpy().astype(float) for c in POINTING_SIGMA_COLUMNS]
     )
-    sig[:, 0] = np.where(np.isfinite(sig[:, 0]), sig[:, 0], params["default_sigma_azimuth_deg"])
-    sig[:, 1] = np.where(np.isfinite(sig[:, 1]), sig[:, 1], params["default_sigma_elevation_deg"])
+    sig[:, 0] = np.where(np.isfinite(sig[:, 0]), sig[:, 0], cfg.default_sigma_azimuth_deg)
+    sig[:, 1] = np.where(np.isfinite(sig[:, 1]), sig[:, 1], cfg.default_sigma_elevation_deg)
     return t_ori, q, d, sig
 
 
 def _usable_fixes(
-    gps: pl.DataFrame, origin: tuple[float, float, float], params: Mapping[str, Any]
+    gps: pl.DataFrame, origin: tuple[float, float, float], cfg: Pose
 ) -> tuple[NDArray, NDArray, NDArray]:
     """The GPS fixes a pose can use: times (N,) s, ENU (N, 3) m, horizontal sigma (N,) m.
 
@@ -212,9 +213,7 @@ def _usable_fixes(
         if "accuracy_m" in fixes.columns
         else np.full(fixes.height, np.nan)
     )
-    sig_h_fix = accuracy_to_sigma_m(
-        acc, params["default_gps_sigma_m"], params["accuracy_confidence"]
-    )
+    sig_h_fix = accuracy_to_sigma_m(acc, cfg.default_gps_sigma_m, cfg.accuracy_confidence)
     return t_fix, enu_fix, sig_h_fix
 
 
@@ -224,7 +223,7 @@ def _pose_epochs(
     t_fix: NDArray,
     enu_fix: NDArray,
     sig_h_fix: NDArray,
-    params: Mapping[str, Any],
+    cfg: Pose,
 ) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Epoch times (N,) s and the GPS ENU (N, 3) m, horizontal sigma (N,) m, age (N,) s there.
 
@@ -236,8 +235,8 @@ def _pose_epochs(
         t = t_fix[(t_fix >= t_ori[0]) & (t_fix <= t_ori[-1])]
         keep = np.isin(t_fix, t)
         return t, enu_fix[keep], sig_h_fix[keep], np.zeros(len(t))
-    rate = float(params["output_rate_hz"])
-    hold = params["gps_interpolation"] == "hold" or len(t_fix) == 1
+    rate = float(cfg.output_rate_hz)
+    hold = cfg.gps_interpolation == "hold" or len(t_fix) == 1
     lo = max(t_ori[0], t_fix[0])
     hi = t_ori[-1] if hold else min(t_ori[-1], t_fix[-1])
     if rate > 0:
@@ -245,7 +244,7 @@ def _pose_epochs(
     else:
         t = t_ori[(t_ori >= lo) & (t_ori <= hi)]
     enu, sig_h, age = _interp_gps(t_fix, enu_fix, sig_h_fix, t, "hold" if hold else "linear")
-    fresh = age <= params["max_gps_age_s"]
+    fresh = age <= cfg.max_gps_age_s
     return t[fresh], enu[fresh], sig_h[fresh], age[fresh]
 
 
@@ -258,7 +257,7 @@ def build_pose(
     orientation: pl.DataFrame,
     gps: pl.DataFrame,
     origin: tuple[float, float, float],
-    params: Mapping[str, Any],
+    cfg: Pose,
 ) -> pl.DataFrame:
     """Join one observer's orientation and GPS into per-epoch poses.
 
@@ -271,29 +270,27 @@ def build_pose(
         Validated GPS (``t_s, lat_deg, lon_deg, alt_m, accuracy_m``) on the same clock.
     origin : (lat_deg, lon_deg, alt_m)
         Session ENU origin (``session_origin``).
-    params : mapping
-        The ``pose`` config section: ``interpolation``, ``output_rate_hz``,
-        ``gps_interpolation``, ``default_gps_sigma_m``, ``accuracy_confidence``,
-        ``vertical_sigma_factor``, ``default_sigma_azimuth_deg``,
-        ``default_sigma_elevation_deg``, ``max_gps_age_s``.
+    cfg : sightline.settings.field.Pose
+        The ``pose`` config section (``interpolation``, ``output_rate_hz``,
+        ``gps_interpolation``, ``max_gps_age_s``, the GPS and pointing sigmas).
 
     Returns
     -------
     polars.DataFrame
         Columns ``POSE_COLUMNS``, sorted by ``t_s``; epochs only where both streams cover.
     """
-    mode = params["interpolation"]
+    mode = cfg.interpolation
     if mode not in INTERPOLATION_MODES:
         raise ValueError(f"pose.interpolation: expected one of {INTERPOLATION_MODES}, got {mode!r}")
-    t_ori, q, d, sig = _usable_orientation(orientation, params)
-    t_fix, enu_fix, sig_h_fix = _usable_fixes(gps, origin, params)
-    t, enu, sig_h, age = _pose_epochs(mode, t_ori, t_fix, enu_fix, sig_h_fix, params)
+    t_ori, q, d, sig = _usable_orientation(orientation, cfg)
+    t_fix, enu_fix, sig_h_fix = _usable_fixes(gps, origin, cfg)
+    t, enu, sig_h, age = _pose_epochs(mode, t_ori, t_fix, enu_fix, sig_h_fix, cfg)
     if len(t) == 0:
         return empty_pose()
     qi, di, sigi = _interp_orientation(t_ori, q, d, sig, t)
     az, el = enu_to_azel(di)
     geo = enu_to_geodetic(enu, *origin).reshape(-1, 3)
-    sig_enu = np.column_stack([sig_h, sig_h, sig_h * params["vertical_sigma_factor"]])
+    sig_enu = np.column_stack([sig_h, sig_h, sig_h * cfg.vertical_sigma_factor])
     cols: dict[str, NDArray] = {
         "t_s": t,
         **_named(GEODETIC_COLUMNS, geo),

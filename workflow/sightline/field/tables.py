@@ -14,6 +14,7 @@ import polars as pl
 from sightline.field import metrics as mx
 from sightline.field.session import in_window, joint_set, origin_of, paper_entry, target_of
 from sightline.report.prose import prose
+from sightline.settings.field import Metrics
 
 #: Observer columns repeated in each metrics row as ``<observer>_<column>``.
 OBS_COLUMNS_IN_METRICS = (
@@ -135,16 +136,16 @@ def metrics_rows(
     sols: pl.DataFrame,
     obs_rows: Sequence[Mapping[str, Any]],
     origin: tuple[float, float, float],
-    cfg: Mapping[str, Any],
+    cfg: Metrics,
     sess: Mapping[str, Any],
 ) -> list[dict[str, Any]]:
     """One ``metrics.csv`` row per observer set, method and position source, in group order.
 
-    Each row holds the group's ``solution_stats``, the truth, and ``OBS_COLUMNS_IN_METRICS``
-    of each observer of the set.
+    Each row holds the group's ``solution_stats`` (CEP at ``cfg.cep_levels``), the truth, and
+    ``OBS_COLUMNS_IN_METRICS`` of each observer of the set.
     """
     target = target_of(sess.get("target"))
-    levels = list(cfg["cep_levels"])
+    levels = list(cfg.cep_levels)
     rows = []
     for key, grp in sols.group_by(["set_id", "method", "positions"], maintain_order=True):
         sid, method, positions = key
@@ -168,7 +169,7 @@ def session_metrics(
     pairs: pl.DataFrame,
     poses: Mapping[str, pl.DataFrame],
     gps: Mapping[str, pl.DataFrame],
-    cfg: Mapping[str, Any],
+    cfg: Metrics,
     sess: Mapping[str, Any],
 ) -> tuple[pl.DataFrame, pl.DataFrame]:
     """Metrics rows (one per set x method x positions) and observer rows of one session.
@@ -181,7 +182,7 @@ def session_metrics(
         ``pairs.parquet``.
     poses, gps : mapping observer -> polars.DataFrame
         Each observer's ``pose.parquet`` and validated GPS.
-    cfg : mapping
+    cfg : sightline.settings.field.Metrics
         The ``metrics`` config section (``cep_levels``).
     sess : mapping
         ``session``, ``observers``, ``target``, ``surveyed``, ``window_s`` (``session_info``).

@@ -25,6 +25,7 @@ from sightline.field import session as fs
 from sightline.field import tables as tb
 from sightline.provenance import provenance_record
 from sightline.report.tables import write_csv, write_html_page
+from sightline.settings.field import Metrics
 
 
 def _paper_values(path: str | Path) -> dict[str, Any]:
@@ -48,11 +49,12 @@ def _write_page(path: str, page: pages.Page, image: str) -> None:
 def run_metrics(input, output, params, wildcards, log) -> None:
     """Rule ``field_metrics``: intersections -> metrics / observers / comparison tables, figure.
 
-    Params: ``metrics`` (config section), ``session`` (``session``, ``observers``, ``target``,
-    ``surveyed``, ``window_s``, ``paper_ref``, ``description``).
+    Params: ``metrics`` (config section, as :class:`~sightline.settings.field.Metrics`),
+    ``session`` (``session``, ``observers``, ``target``, ``surveyed``, ``window_s``,
+    ``paper_ref``, ``description``).
     """
     with stage_log(log, "field_metrics") as logger:
-        cfg = dict(param(params, "metrics"))
+        cfg = Metrics.from_mapping(param(params, "metrics"), "metrics")
         sess = dict(param(params, "session"))
         observers = list(sess["observers"])
         poses = read_by_observer(observers, param(input, "poses"))
@@ -71,7 +73,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         obs_xy = sc.observer_clouds(gps, jset.split("+"), origin, ref, sess.get("window_s"))
         clouds, stats = sc.intersection_clouds(sols, metrics, ref, jset)
         title = sc.session_title(wildcards.session, sess.get("description"))
-        confidence = float(cfg["ellipse_confidence"])
+        confidence = float(cfg.ellipse_confidence)
         fig.session_figure(output.figure, title, obs_xy, clouds, stats, truth, confidence)
         inputs = [
             param(input, "intersections"),
@@ -79,7 +81,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
             *param(input, "poses"),
             *param(input, "gps"),
         ]
-        note = _provenance_note("field_metrics", {**cfg, **sess}, inputs)
+        note = _provenance_note("field_metrics", {**cfg.to_dict(), **sess}, inputs)
         page = pages.metrics_page(
             wildcards.session, sess.get("description"), comp, metrics, obs, note
         )
@@ -118,15 +120,15 @@ def run_summary(input, output, params, log) -> None:
 def run_gps_static(input, output, params, wildcards, log) -> None:
     """Rule ``gps_static``: a phone on a surveyed marker -> precision/bias table and figure.
 
-    Params: ``metrics`` (config section), ``session`` (``truth``, ``paper``: the report's
-    values or None, ``description``).
+    Params: ``metrics`` (config section, as :class:`~sightline.settings.field.Metrics`),
+    ``session`` (``truth``, ``paper``: the report's values or None, ``description``).
     """
     with stage_log(log, "gps_static") as logger:
-        cfg = dict(param(params, "metrics"))
+        cfg = Metrics.from_mapping(param(params, "metrics"), "metrics")
         sess = dict(param(params, "session"))
         gps = pl.read_parquet(param(input, "gps"))
         truth = sess["truth"]
-        stats = gs.gps_static_stats(gps, truth["lat"], truth["lon"], cfg["cep_levels"])
+        stats = gs.gps_static_stats(gps, truth["lat"], truth["lon"], cfg.cep_levels)
         df = pl.DataFrame([gs.gps_static_row(wildcards.session, stats, sess.get("paper"))])
         write_csv(df, output.csv)
         fig.gps_static_figure(
@@ -134,9 +136,9 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
             gs.figure_title(wildcards.session, stats),
             gs.fixes_en(gps, truth["lat"], truth["lon"]),
             stats,
-            float(cfg["ellipse_confidence"]),
+            float(cfg.ellipse_confidence),
         )
-        note = _provenance_note("gps_static", {**cfg, **sess}, [param(input, "gps")])
+        note = _provenance_note("gps_static", {**cfg.to_dict(), **sess}, [param(input, "gps")])
         page = pages.gps_static_page(wildcards.session, sess.get("description"), df, note)
         _write_page(output.html, page, output.figure)
         logger.info("%s: %d fixes", wildcards.session, stats["n_fixes"])

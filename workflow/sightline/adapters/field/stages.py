@@ -19,6 +19,7 @@ from sightline.field import pairing as pr
 from sightline.field import pose as ps
 from sightline.field import session as fs
 from sightline.provenance import write_json, write_parquet
+from sightline.settings.field import Intersection, Pairing, Pose
 
 
 def read_by_observer(observers: Sequence[str], files: Sequence[str]) -> dict[str, pl.DataFrame]:
@@ -42,10 +43,11 @@ def run_pose(input, output, params, wildcards, log) -> None:
 
     Inputs: ``orientation`` (this observer), ``gps`` (this observer's validated GPS),
     ``gps_all`` (every observer's validated GPS, for the session origin).
-    Params: ``pose`` (config section as seen by the session).
+    Params: ``pose`` (config section as seen by the session, built as
+    :class:`~sightline.settings.field.Pose`).
     """
     with stage_log(log, "pose") as logger:
-        cfg = dict(param(params, "pose"))
+        cfg = Pose.from_mapping(param(params, "pose"), "pose")
         gps_all = [pl.read_parquet(f) for f in param(input, "gps_all")]
         origin = ps.session_origin(gps_all)
         ori = pl.read_parquet(param(input, "orientation"))
@@ -64,29 +66,30 @@ def run_pose(input, output, params, wildcards, log) -> None:
             "%s: %d pose epochs (%s) from %d orientation samples and %d GPS fixes; origin %s",
             where,
             pose.height,
-            cfg["interpolation"],
+            cfg.interpolation,
             ori.height,
             gps.height,
             origin,
         )
         inputs = [param(input, "orientation"), *param(input, "gps_all")]
-        write_parquet(pose, output[0], "pose", {**cfg, "origin": list(origin)}, inputs)
+        write_parquet(pose, output[0], "pose", {**cfg.to_dict(), "origin": list(origin)}, inputs)
 
 
 def run_pair(input, output, params, wildcards, log) -> None:
     """Rule ``pair``: every observer's poses -> ``pairs.parquet`` + ``pairing.json``.
 
-    Params: ``pairing`` (config section), ``session`` (``observers``, ``mode``,
-    ``tolerance_s`` or None, ``window_s`` or None, ``clock_offset_s`` {observer: s}).
+    Params: ``pairing`` (config section, as :class:`~sightline.settings.field.Pairing`),
+    ``session`` (``observers``, ``mode``, ``tolerance_s`` or None, ``window_s`` or None,
+    ``clock_offset_s`` {observer: s}).
     """
     with stage_log(log, "pair") as logger:
-        cfg = dict(param(params, "pairing"))
+        cfg = Pairing.from_mapping(param(params, "pairing"), "pairing")
         sess = dict(param(params, "session"))
         observers = list(sess["observers"])
         poses = [pl.read_parquet(f) for f in param(input, "poses")]
         validations = list(param(input, "validation"))
         mode = sess["mode"]
-        tol = sess["tolerance_s"] if sess.get("tolerance_s") is not None else cfg["tolerance_s"]
+        tol = pr.tolerance_s(cfg, sess.get("tolerance_s"))
         starts = [log_start_clock_s(v) for v in validations]
         try:
             shifts = pr.clock_shifts(mode, observers, sess["clock_offset_s"], starts)
@@ -108,7 +111,7 @@ def run_pair(input, output, params, wildcards, log) -> None:
                 f"session {wildcards.session}: no epoch could be paired ({mode} pairing, "
                 f"tolerance {tol} s, window {sess.get('window_s')}): {report['sets']}"
             )
-        rec_params = {**cfg, **sess, "tolerance_s": tol, "shift_s": shifts}
+        rec_params = {**cfg.to_dict(), **sess, "tolerance_s": tol, "shift_s": shifts}
         inputs = [*param(input, "poses"), *validations]
         write_parquet(pairs, output.pairs, "pair", rec_params, inputs)
         write_json(report, output.report, "pair", rec_params, inputs)
@@ -117,11 +120,12 @@ def run_pair(input, output, params, wildcards, log) -> None:
 def run_intersect(input, output, params, wildcards, log) -> None:
     """Rule ``intersect``: pairs + poses -> ``intersections.parquet`` (+ counts JSON).
 
-    Params: ``intersection`` (config section), ``session`` (``observers``, ``target``,
+    Params: ``intersection`` (config section, as
+    :class:`~sightline.settings.field.Intersection`), ``session`` (``observers``, ``target``,
     ``surveyed``).
     """
     with stage_log(log, "intersect") as logger:
-        cfg = dict(param(params, "intersection"))
+        cfg = Intersection.from_mapping(param(params, "intersection"), "intersection")
         sess = dict(param(params, "session"))
         pose_files = list(param(input, "poses"))
         poses = read_by_observer(sess["observers"], pose_files)
@@ -144,7 +148,7 @@ def run_intersect(input, output, params, wildcards, log) -> None:
             )
         for key, why in counts["skipped"].items():
             logger.info("%s skipped: %s", key, why)
-        rec = {**cfg, **sess, "origin": list(origin)}
+        rec = {**cfg.to_dict(), **sess, "origin": list(origin)}
         inputs = [param(input, "pairs"), *pose_files]
         write_parquet(sols, output.intersections, "intersect", rec, inputs)
         write_json(counts, output.counts, "intersect", rec, inputs)
