@@ -12,12 +12,14 @@ project requires to stay under 60 s on 2 cores at 25,000 iterations.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from sightline.settings.studies import Studies
 from sightline.studies import common, efficiency, kernels, mc2d, mc3d
 
 STUDIES = {
@@ -57,18 +59,18 @@ def main() -> int:
         "--iterations", type=int, default=None, help="override every study's iterations"
     )
     args = ap.parse_args()
-    studies = yaml.safe_load(args.config.read_text())["studies"]
+    studies = Studies.from_mapping(yaml.safe_load(args.config.read_text())["studies"], "studies")
     print(f"numba kernels ready in {warm_up():.2f} s (compile or cache load; not counted)")
     total = 0.0
     for label, (key, fn) in STUDIES.items():
-        params = dict(studies[key])
+        cfg = getattr(studies, key)
         if args.iterations:
-            params["iterations"] = args.iterations
+            cfg = dataclasses.replace(cfg, iterations=args.iterations)
         t0 = time.perf_counter()
-        fn(params)
+        fn(cfg)
         dt = time.perf_counter() - t0
         total += dt
-        print(f"{label:28s} {params['iterations']:>7d} iterations  {dt:7.2f} s")
+        print(f"{label:28s} {cfg.iterations:>7d} iterations  {dt:7.2f} s")
     print(f"{'total':28s} {'':>18s}  {total:7.2f} s  (budget 60 s on 2 cores)")
     return 0
 

@@ -3,8 +3,6 @@ determinism, the report's 2-D static result, and the shapes of every study's out
 
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 import polars as pl
 import pytest
@@ -13,21 +11,23 @@ from support import REPO_ROOT
 
 from sightline import uncertainty as U
 from sightline.intersect import intersect_bearings_2d, intersect_ls
+from sightline.settings.studies import Layout, Studies
 from sightline.studies import common, efficiency, kernels, mc2d, mc3d
 
 ROOT = REPO_ROOT
-CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["studies"]
+CONFIG = Studies.from_mapping(
+    yaml.safe_load((ROOT / "config" / "config.yaml").read_text())["studies"], "studies"
+)
 PAPER = yaml.safe_load((ROOT / "data" / "paper_values.yaml").read_text())
 
 # the compiled kernels are built once per worker: keep their users on one worker
 pytestmark = pytest.mark.xdist_group("studies_numba")
 
 
-def small(name: str, iterations: int = 2000, **changes) -> dict:
-    p = copy.deepcopy(CONFIG[name])
-    p["iterations"] = iterations
-    p.update(changes)
-    return p
+def small(name: str, iterations: int = 2000, **changes):
+    """The configured section ``studies.<name>`` with fewer draws and ``changes``."""
+    full = getattr(CONFIG, name)
+    return type(full).from_mapping({**full.to_dict(), "iterations": iterations, **changes}, name)
 
 
 # --------------------------------------------------------------------------------------------
@@ -144,12 +144,12 @@ def test_std_se_covers_the_truth():
 def test_static_2d_full_size_agrees_with_the_report():
     """Section 5.1.1 at the configured size and seed: the report's sigmas lie in the 95% "
     "interval."""
-    df, samples = mc2d.mc2d_static(CONFIG["mc2d_static"])
+    df, samples = mc2d.mc2d_static(CONFIG.mc2d_static)
     row = df.filter(pl.col("variant") == "static").row(0, named=True)
     for key in ("sigma_x_m", "sigma_y_m", "sigma_m"):
         paper = PAPER["mc_2d_static"]["result"][key]
         assert abs(row[key] - paper) <= 1.96 * row[key.replace("_m", "_se_m")], key
-    assert samples["static"].shape == (CONFIG["mc2d_static"]["iterations"], 2)
+    assert samples["static"].shape == (CONFIG.mc2d_static.iterations, 2)
     ks = dict(zip(df["variant"], df["ks_rayleigh"], strict=True))
     assert ks["zero_orientation_90deg"] < 0.01 < ks["static"]
 
@@ -253,7 +253,7 @@ def test_moving_observers_and_3d_mapping():
 def test_efficiency_weighted_reaches_bound():
     p = small("efficiency", 5000, angles_deg=[45.0, 90.0])
     df = efficiency.efficiency(p)
-    assert df.height == 2 * len(p["layouts"])
+    assert df.height == 2 * len(p.layouts)
     assert (df["rmse_weighted_m"] <= df["rmse_unweighted_m"] + 1e-12).all()
     assert (df["ratio_weighted"] - 1).abs().max() < 0.05
     two = df.filter(pl.col("layout") == "2d_two_equal")
@@ -262,12 +262,14 @@ def test_efficiency_weighted_reaches_bound():
 
 
 def test_efficiency_layout_mismatch_is_reported():
-    bad = {
-        "name": "bad",
-        "dims": 2,
-        "ranges_m": [1.0, 2.0],
-        "bearing_factors": [0.0],
-        "bearing_offsets_deg": [0.0, 0.0],
-    }
+    bad = Layout.from_mapping(
+        {
+            "name": "bad",
+            "dims": 2,
+            "ranges_m": [1.0, 2.0],
+            "bearing_factors": [0.0],
+            "bearing_offsets_deg": [0.0, 0.0],
+        }
+    )
     with pytest.raises(ValueError, match="same length"):
         efficiency.layout_geometry(bad, 90.0, np.zeros(3))

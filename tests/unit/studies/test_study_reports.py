@@ -13,12 +13,14 @@ from sightline.adapters import report as report_adapter
 from sightline.adapters import studies as A
 from sightline.provenance import read_provenance
 from sightline.report.paper_comparison import COLUMNS, Rows, build_comparison
+from sightline.settings.studies import PaperComparison, Studies
 from sightline.studies import mc2d, mc3d
 
 ROOT = REPO_ROOT
 FULL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 PAPER = yaml.safe_load((ROOT / "data" / "paper_values.yaml").read_text())
 TOL = FULL["studies"]["paper_comparison"]
+TOLERANCES = PaperComparison.from_mapping(TOL, "studies.paper_comparison")
 
 pytestmark = pytest.mark.xdist_group("studies_numba")
 
@@ -68,11 +70,11 @@ def test_number_rows_use_interval_and_tolerance():
 
 
 def test_build_comparison_from_small_frames():
-    s = tiny_studies()
-    st, _ = mc2d.mc2d_static(s["mc2d_static"])
-    runs, bias = mc2d.mc2d_distance(s["mc2d_distance"])
-    sweep = mc2d.angle_sweep_2d(s["angle_sweep_2d"])
-    st3, _ = mc3d.mc3d_static(s["mc3d_static"])
+    s = Studies.from_mapping(tiny_studies(), "studies")
+    st, _ = mc2d.mc2d_static(s.mc2d_static)
+    runs, bias = mc2d.mc2d_distance(s.mc2d_distance)
+    sweep = mc2d.angle_sweep_2d(s.angle_sweep_2d)
+    st3, _ = mc3d.mc3d_static(s.mc3d_static)
     st3 = st3.with_columns(pl.lit(1.0).alias("paper_rms_x_m"))
     frames = {
         "mc2d_static": st,
@@ -81,8 +83,8 @@ def test_build_comparison_from_small_frames():
         "angle_sweep_2d": sweep,
         "covariance_mapping": mc2d.covariance_mapping_2d(sweep, [25.0]),
         "mc3d_static": st3,
-        "mc3d_noise_sweep": mc3d.mc3d_noise_sweep(s["mc3d_noise_sweep"]),
-        "mc3d_moving": mc3d.mc3d_moving(s["mc3d_moving"]),
+        "mc3d_noise_sweep": mc3d.mc3d_noise_sweep(s.mc3d_noise_sweep),
+        "mc3d_moving": mc3d.mc3d_moving(s.mc3d_moving),
         "zero_error_2d": pl.DataFrame(
             {
                 "scenario": [1, 2],
@@ -117,7 +119,7 @@ def test_build_comparison_from_small_frames():
             }
         ),
     }
-    df = build_comparison(frames, PAPER, TOL, 1e-9)
+    df = build_comparison(frames, PAPER, TOLERANCES, 1e-9)
     assert df.schema == pl.Schema(COLUMNS)
     assert set(df["status"]) <= {"agrees", "differs"}
     assert {
@@ -142,9 +144,9 @@ def test_build_comparison_from_small_frames():
     ).all()
     assert df.filter(pl.col("section") == "5.2.1").height >= 12
     # missing inputs only drop their rows
-    part = build_comparison({"mc2d_static": st}, PAPER, TOL, 1e-9)
+    part = build_comparison({"mc2d_static": st}, PAPER, TOLERANCES, 1e-9)
     assert set(part["section"]) == {"5.1.1"}
-    assert build_comparison({}, PAPER, TOL, 1e-9).height == 0
+    assert build_comparison({}, PAPER, TOLERANCES, 1e-9).height == 0
 
 
 # --------------------------------------------------------------------------------------------

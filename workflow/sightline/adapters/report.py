@@ -13,6 +13,7 @@ from sightline.provenance import write_parquet
 from sightline.report.index import write_index
 from sightline.report.prose import prose
 from sightline.report.tables import gt_table, write_csv, write_html_page
+from sightline.settings.studies import PaperComparison
 
 
 def run_index(input, output, params, log) -> None:
@@ -43,6 +44,7 @@ def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
     from sightline.report.paper_comparison import build_comparison, page_notes, summary_by_section
 
     tol = dict(param(params, "comparison"))
+    tolerances = PaperComparison.from_mapping(tol, "studies.paper_comparison")
     with stage_log(log, "paper_comparison") as logger:
         paper = yaml.safe_load(Path(input.paper).read_text())
         names = [
@@ -58,7 +60,7 @@ def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
         frames: dict[str, pl.DataFrame | None] = {n: pl.read_parquet(input[n]) for n in names}
         for n in ("zero_error_2d", "zero_error_3d", "field_summary"):
             frames[n] = _read_optional_csv(input.get(n), logger)
-        df = build_comparison(frames, paper, tol, float(params.zero_error_2d_tolerance_m))
+        df = build_comparison(frames, paper, tolerances, float(params.zero_error_2d_tolerance_m))
         present = [f for f in [str(p) for p in input] if Path(f).exists()]
         write_parquet(df, output.parquet, "paper_comparison", {"tolerances": tol}, present)
         write_csv(df, output.csv)

@@ -1,12 +1,12 @@
 """Monte Carlo studies of the intersection algorithms (report Chapter 5) and beyond.
 
-Every engine is a pure function of its parameters (a plain dict, the config section) that
-returns polars frames; draws are vectorised over iterations (no Python loop over draws) from a
-``numpy.random.Generator`` seeded from the parameters, so results are identical for the same
-seed. Within one study the same standard-normal draws are reused for every configuration
-(common random numbers): each configuration is still an exact Monte Carlo of ``iterations``
-draws, and differences between configurations (biases, shares, optimum angles) are far less
-noisy than with independent draws.
+Every engine is a pure function of its parameters (its config section, a frozen dataclass of
+:mod:`sightline.settings.studies` such as ``Mc2dStatic``) that returns polars frames; draws are
+vectorised over iterations (no Python loop over draws) from a ``numpy.random.Generator`` seeded
+from the parameters, so results are identical for the same seed. Within one study the same
+standard-normal draws are reused for every configuration (common random numbers): each
+configuration is still an exact Monte Carlo of ``iterations`` draws, and differences between
+configurations (biases, shares, optimum angles) are far less noisy than with independent draws.
 
 Modules: :mod:`.common` (closed-form estimators, statistics, intervals), :mod:`.kernels`
 (the compiled Monte Carlo kernels), :mod:`.mc2d` (Sections 5.1.1-5.1.4), :mod:`.mc3d`

@@ -10,19 +10,17 @@ lower bound (:func:`sightline.uncertainty.crlb_bearing_2d` / ``crlb_bearing_3d``
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from sightline.settings.studies import Efficiency, Layout
 from sightline.studies.common import rms_se, standard_draws, unit_2d, unit_3d, weighted_ls_point
 from sightline.uncertainty import crlb_bearing_2d, crlb_bearing_3d
 
 
 def layout_geometry(
-    layout: Mapping[str, Any], angle_deg: float, target: NDArray
+    layout: Layout, angle_deg: float, target: NDArray
 ) -> tuple[NDArray, NDArray, NDArray]:
     """True observer positions and pointing of one layout at one angle between A and B.
 
@@ -30,17 +28,26 @@ def layout_geometry(
     ``bearing_factors[j] * angle + bearing_offsets_deg[j]`` (clockwise from north) seen from
     it; 3-D observers stand at height 0 and look up at the target.
 
+    Parameters
+    ----------
+    layout : Layout
+        One layout of the ``studies.efficiency`` config section.
+    angle_deg : float
+        Angle between observers A and B, deg.
+    target : ndarray, shape (3,)
+        True target, m (2-D layouts use its east and north).
+
     Returns
     -------
     points (K, D), az_deg (K,), el_deg (K,)
     """
-    dims = int(layout["dims"])
-    r = np.asarray(layout["ranges_m"], float)
-    fac = np.asarray(layout["bearing_factors"], float)
-    off = np.asarray(layout["bearing_offsets_deg"], float)
+    dims = int(layout.dims)
+    r = np.asarray(layout.ranges_m, float)
+    fac = np.asarray(layout.bearing_factors, float)
+    off = np.asarray(layout.bearing_offsets_deg, float)
     if not (len(r) == len(fac) == len(off)):
         raise ValueError(
-            f"studies.efficiency.layouts[{layout['name']}]: ranges_m, bearing_factors and "
+            f"studies.efficiency.layouts[{layout.name}]: ranges_m, bearing_factors and "
             "bearing_offsets_deg must have the same length"
         )
     b = fac * angle_deg + off
@@ -87,8 +94,13 @@ def simulate_layout(
     return p0, p1, valid
 
 
-def efficiency(params: Mapping[str, Any]) -> pl.DataFrame:
+def efficiency(cfg: Efficiency) -> pl.DataFrame:
     """RMSE of the unweighted and weighted LS intersections against the Cramer-Rao bound.
+
+    Parameters
+    ----------
+    cfg : Efficiency
+        The ``studies.efficiency`` config section.
 
     Returns
     -------
@@ -97,18 +109,18 @@ def efficiency(params: Mapping[str, Any]) -> pl.DataFrame:
         n_total, n_excluded, rmse_unweighted_m (+ _se), rmse_weighted_m (+ _se), crlb_m,
         ratio_unweighted, ratio_weighted, in_angle_range, meets_bound``.
     """
-    target = np.asarray(params["target_m"], float)
-    sp = float(params["sigma_position_m"])
-    sa = float(params["sigma_angle_deg"])
-    lo, hi = (float(v) for v in params["efficient_angle_range_deg"])
-    max_ratio = float(params["max_ratio"])
+    target = np.asarray(cfg.target_m, float)
+    sp = float(cfg.sigma_position_m)
+    sa = float(cfg.sigma_angle_deg)
+    lo, hi = (float(v) for v in cfg.efficient_angle_range_deg)
+    max_ratio = float(cfg.max_ratio)
     rows = []
-    for layout in params["layouts"]:
-        dims = int(layout["dims"])
-        k = len(layout["ranges_m"])
-        z = standard_draws(int(params["seed"]), int(params["iterations"]), k * (dims + 2))
+    for layout in cfg.layouts:
+        dims = int(layout.dims)
+        k = len(layout.ranges_m)
+        z = standard_draws(int(cfg.seed), int(cfg.iterations), k * (dims + 2))
         tgt = target[:dims]
-        for ang in params["angles_deg"]:
+        for ang in cfg.angles_deg:
             pts, az, el = layout_geometry(layout, float(ang), target)
             p0, p1, valid = simulate_layout(pts, az, el, sp, sa, z)
             e0 = np.where(valid[:, None], p0 - tgt, np.nan)
@@ -123,8 +135,8 @@ def efficiency(params: Mapping[str, Any]) -> pl.DataFrame:
             in_range = lo <= float(ang) <= hi
             rows.append(
                 {
-                    "configuration": f"{layout['name']}_{float(ang):g}deg",
-                    "layout": str(layout["name"]),
+                    "configuration": f"{layout.name}_{float(ang):g}deg",
+                    "layout": str(layout.name),
                     "dims": dims,
                     "n_observers": k,
                     "angle_deg": float(ang),

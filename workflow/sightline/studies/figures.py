@@ -10,12 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from sightline.settings.studies import Mc2dStatic
 from sightline.studies import plots
 from sightline.studies.pages import say
 
@@ -25,24 +25,22 @@ Paths = Mapping[str, str | Path]
 RADIAL_LABEL = "radial error (Eq. 5-1), m"
 
 
-def mc2d_static(
-    samples: Mapping[str, NDArray], params: Mapping[str, Any], paths: Paths
-) -> list[str | Path]:
+def mc2d_static(samples: Mapping[str, NDArray], cfg: Mc2dStatic, paths: Paths) -> list[str | Path]:
     """Figures 5-4..5-9: the cloud, the x / y histograms and three radial histograms.
 
     Parameters
     ----------
     samples : mapping
         ``{variant: err (N, 2)}`` of :func:`sightline.studies.mc2d.mc2d_static`, m.
-    params : mapping
-        The study's parameters (``target_m``, ``histogram_bins``).
+    cfg : Mc2dStatic
+        The study's config section (``target_m``, ``histogram_bins``).
     paths : mapping
         Files of the roles ``cloud, x_hist, y_hist, radial_hist, radial_zero_orientation,
         radial_zero_orientation_90deg``.
     """
     title = {k: say(f"mc2d_static.figures.{k}") for k in paths}
-    target = np.asarray(params["target_m"], float)
-    bins = params["histogram_bins"]
+    target = np.asarray(cfg.target_m, float)
+    bins = cfg.histogram_bins
     st = samples["static"]
     plots.cloud_2d(st, target, paths["cloud"], title["cloud"])
     for i, (role, label) in enumerate((("x_hist", "x, m"), ("y_hist", "y, m"))):

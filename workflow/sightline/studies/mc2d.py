@@ -9,13 +9,14 @@ Solutions behind an observer or from parallel lines are counted and excluded fro
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from sightline.settings.studies import AngleSweep2d, Mc2dDistance, Mc2dStatic
 from sightline.studies.common import (
     Pairs2D,
     gaussian_mean_norm,
@@ -107,12 +108,12 @@ def _frame(cols: Mapping[str, Any]) -> pl.DataFrame:
 # --------------------------------------------------------------------------------------------
 
 
-def mc2d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDArray]]:
+def mc2d_static(cfg: Mc2dStatic) -> tuple[pl.DataFrame, dict[str, NDArray]]:
     """Section 5.1.1: the static scenario and its zero-orientation-error / 90-degree variants.
 
     Parameters
     ----------
-    params : mapping
+    cfg : Mc2dStatic
         The ``studies.mc2d_static`` config section.
 
     Returns
@@ -126,24 +127,19 @@ def mc2d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
     samples : dict
         ``{variant: err (N, 2)}`` error clouds (NaN rows excluded) for the histograms.
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 6)
-    target = np.asarray(params["target_m"], float)
-    pa = np.asarray(params["observer_a_m"], float)
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 6)
+    target = np.asarray(cfg.target_m, float)
+    pa = np.asarray(cfg.observer_a_m, float)
     variants = [
-        ("static", params["observer_b_m"], params["heading_b_deg"], params["sigma_heading_deg"]),
-        ("zero_orientation", params["observer_b_m"], params["heading_b_deg"], 0.0),
-        (
-            "zero_orientation_90deg",
-            params["observer_b_90deg_m"],
-            params["heading_b_90deg_deg"],
-            0.0,
-        ),
+        ("static", cfg.observer_b_m, cfg.heading_b_deg, cfg.sigma_heading_deg),
+        ("zero_orientation", cfg.observer_b_m, cfg.heading_b_deg, 0.0),
+        ("zero_orientation_90deg", cfg.observer_b_90deg_m, cfg.heading_b_90deg_deg, 0.0),
     ]
     rows, samples = [], {}
-    sp = float(params["sigma_position_m"])
+    sp = float(cfg.sigma_position_m)
     for name, pb_list, hb, sh in variants:
         pb = np.asarray(pb_list, float)
-        ha = float(params["heading_a_deg"])
+        ha = float(cfg.heading_a_deg)
         one = Pairs2D(
             pa[None],
             np.array([ha]),
@@ -186,8 +182,13 @@ def mc2d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
 # --------------------------------------------------------------------------------------------
 
 
-def mc2d_distance(params: Mapping[str, Any]) -> tuple[pl.DataFrame, pl.DataFrame]:
+def mc2d_distance(cfg: Mc2dDistance) -> tuple[pl.DataFrame, pl.DataFrame]:
     """Section 5.1.2: A's x-distance swept, the twelve runs of Figure 5-12, and the bias.
+
+    Parameters
+    ----------
+    cfg : Mc2dDistance
+        The ``studies.mc2d_distance`` config section.
 
     Returns
     -------
@@ -200,16 +201,14 @@ def mc2d_distance(params: Mapping[str, Any]) -> tuple[pl.DataFrame, pl.DataFrame
         error)`` (Figure 5-15), its share of the total (Figure 5-16), with paired SEs (the
         two runs share their standard-normal draws).
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 6)
-    target = np.asarray(params["target_m"], float)
-    pb0 = np.asarray(params["observer_b_m"], float)
-    runs = np.asarray(params["runs"], float)
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 6)
+    target = np.asarray(cfg.target_m, float)
+    pb0 = np.asarray(cfg.observer_b_m, float)
+    runs = np.asarray(cfg.runs, float)
     sp, sh = runs[:, 0], runs[:, 1]
     n_runs = len(runs)
-    distances = grid(
-        params["distance_start_m"], params["distance_stop_m"], params["distance_step_m"]
-    )
-    ha, hb = float(params["heading_a_deg"]), float(params["heading_b_deg"])
+    distances = grid(cfg.distance_start_m, cfg.distance_stop_m, cfg.distance_step_m)
+    ha, hb = float(cfg.heading_a_deg), float(cfg.heading_b_deg)
     full = np.flatnonzero(sp == sp.max())
     nopos = np.flatnonzero(sp == sp.min())
     pairs = [(i, j) for i in full for j in nopos if sh[i] == sh[j] and i != j]
@@ -283,8 +282,13 @@ def angle_sweep_geometry(
     return pa, (ba + 180.0) % 360.0, pb, (bb + 180.0) % 360.0
 
 
-def angle_sweep_2d(params: Mapping[str, Any]) -> pl.DataFrame:
+def angle_sweep_2d(cfg: AngleSweep2d) -> pl.DataFrame:
     """Section 5.1.3 / Appendix C: every (distance, angle between observers, variant).
+
+    Parameters
+    ----------
+    cfg : AngleSweep2d
+        The ``studies.angle_sweep_2d`` config section.
 
     Returns
     -------
@@ -295,19 +299,17 @@ def angle_sweep_2d(params: Mapping[str, Any]) -> pl.DataFrame:
         (sigma_predicted_m, Section 5.1.4), the Cramer-Rao bound (crlb_rmse_m, and
         crlb_mean_radial_m: the mean radial error of a Gaussian at the bound) and exclusions.
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 6)
-    target = np.asarray(params["target_m"], float)
-    angles = grid(params["angle_start_deg"], params["angle_stop_deg"], params["angle_step_deg"])
-    distances = grid(
-        params["distance_start_m"], params["distance_stop_m"], params["distance_step_m"]
-    )
-    sp0, sh0 = float(params["sigma_position_m"]), float(params["sigma_heading_deg"])
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 6)
+    target = np.asarray(cfg.target_m, float)
+    angles = grid(cfg.angle_start_deg, cfg.angle_stop_deg, cfg.angle_step_deg)
+    distances = grid(cfg.distance_start_m, cfg.distance_stop_m, cfg.distance_step_m)
+    sp0, sh0 = float(cfg.sigma_position_m), float(cfg.sigma_heading_deg)
     sig = {"both": (sp0, sh0), "position_only": (sp0, 0.0), "orientation_only": (0.0, sh0)}
     frames = []
     n_ang = len(angles)
     for variant in VARIANTS_2D:
         geo = [
-            angle_sweep_geometry(target, float(params["observer_a_bearing_deg"]), angles, float(d))
+            angle_sweep_geometry(target, float(cfg.observer_a_bearing_deg), angles, float(d))
             for d in distances
         ]
         pa, ha, pb, hb = (np.concatenate([g[i] for g in geo]) for i in range(4))
@@ -335,7 +337,9 @@ def angle_sweep_2d(params: Mapping[str, Any]) -> pl.DataFrame:
     ).sort(["variant", "distance_m", "angle_deg"])
 
 
-def covariance_mapping_2d(sweep: pl.DataFrame, exclude_distances_m: list[float]) -> pl.DataFrame:
+def covariance_mapping_2d(
+    sweep: pl.DataFrame, exclude_distances_m: Sequence[float]
+) -> pl.DataFrame:
     """Section 5.1.4: Monte Carlo sigma of the ``both`` sweep against the first-order one.
 
     Returns

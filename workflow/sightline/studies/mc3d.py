@@ -10,12 +10,12 @@ common perpendicular, identical to Eq. 2-29). Errors are taken about the zero-er
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
 
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
+from sightline.settings.studies import Mc3dMoving, Mc3dNoiseSweep, Mc3dStatic
 from sightline.studies.common import (
     closest_points_two_3d,
     gaussian_mean_norm,
@@ -135,8 +135,13 @@ def _int_cols(df: pl.DataFrame) -> pl.DataFrame:
 # --------------------------------------------------------------------------------------------
 
 
-def mc3d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDArray]]:
+def mc3d_static(cfg: Mc3dStatic) -> tuple[pl.DataFrame, dict[str, NDArray]]:
     """Section 5.2.1: the four static scenarios of Figure 5-25.
+
+    Parameters
+    ----------
+    cfg : Mc3dStatic
+        The ``studies.mc3d_static`` config section (its scenarios are ``Scenario3d``).
 
     Returns
     -------
@@ -147,13 +152,11 @@ def mc3d_static(params: Mapping[str, Any]) -> tuple[pl.DataFrame, dict[str, NDAr
     samples : dict
         ``{scenario name: err (N, 3)}`` for the PDF figures.
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 10)
-    names = [str(s["name"]) for s in params["scenarios"]]
-    pose_a = np.array([s["A"] for s in params["scenarios"]], float)
-    pose_b = np.array([s["B"] for s in params["scenarios"]], float)
-    sig = np.array(
-        [*params["sigma_position_m"], params["sigma_yaw_deg"], params["sigma_pitch_deg"]], float
-    )
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
+    names = [str(s.name) for s in cfg.scenarios]
+    pose_a = np.array([s.A for s in cfg.scenarios], float)
+    pose_b = np.array([s.B for s in cfg.scenarios], float)
+    sig = np.array([*cfg.sigma_position_m, cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
     sig_a = np.tile(sig, (len(names), 1))
     truth = zero_error_point(pose_a, pose_b)
     cols = _run(pose_a, pose_b, sig_a, sig_a.copy(), z, truth)
@@ -235,8 +238,13 @@ def paper_first(df: pl.DataFrame) -> pl.DataFrame:
 # --------------------------------------------------------------------------------------------
 
 
-def mc3d_noise_sweep(params: Mapping[str, Any]) -> pl.DataFrame:
+def mc3d_noise_sweep(cfg: Mc3dNoiseSweep) -> pl.DataFrame:
     """Section 5.2.2: one input of observer A swept at a time, B noise-free.
+
+    Parameters
+    ----------
+    cfg : Mc3dNoiseSweep
+        The ``studies.mc3d_noise_sweep`` config section.
 
     Returns
     -------
@@ -246,14 +254,14 @@ def mc3d_noise_sweep(params: Mapping[str, Any]) -> pl.DataFrame:
         information of an estimator that trusts B completely; the unweighted least squares
         does not, which is why it stays far above the bound in some sweeps).
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 10)
-    levels = grid(params["level_start"], params["level_stop"], params["level_step"])
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
+    levels = grid(cfg.level_start, cfg.level_stop, cfg.level_step)
     n = len(levels)
-    pa = np.tile(np.asarray(params["observer_a"], float), (n, 1))
-    pb = np.tile(np.asarray(params["observer_b"], float), (n, 1))
+    pa = np.tile(np.asarray(cfg.observer_a, float), (n, 1))
+    pb = np.tile(np.asarray(cfg.observer_b, float), (n, 1))
     truth = zero_error_point(pa, pb)
     frames = []
-    for sweep in params["sweeps"]:
+    for sweep in cfg.sweeps:
         sig_a = np.zeros((n, 5))
         if sweep == "xy_position_m":
             sig_a[:, 0] = sig_a[:, 1] = levels
@@ -299,8 +307,13 @@ def moving_geometry(
     return poses[0], poses[1]
 
 
-def mc3d_moving(params: Mapping[str, Any]) -> pl.DataFrame:
+def mc3d_moving(cfg: Mc3dMoving) -> pl.DataFrame:
     """Section 5.2.3: observers on circles of growing radius, angle between them swept.
+
+    Parameters
+    ----------
+    cfg : Mc3dMoving
+        The ``studies.mc3d_moving`` config section.
 
     Returns
     -------
@@ -309,12 +322,12 @@ def mc3d_moving(params: Mapping[str, Any]) -> pl.DataFrame:
         mean radial error (the report's "mean RMS error"), RMS, median, CEP95, overall sigma,
         the first-order prediction and the Cramer-Rao bound, exclusions.
     """
-    z = standard_draws(int(params["seed"]), int(params["iterations"]), 10)
-    target = np.asarray(params["target_m"], float)
-    radii = grid(params["radius_start_m"], params["radius_stop_m"], params["radius_step_m"])
-    angles = grid(params["angle_start_deg"], params["angle_stop_deg"], params["angle_step_deg"])
-    sp = np.asarray(params["sigma_position_m"], float)
-    so = np.array([params["sigma_yaw_deg"], params["sigma_pitch_deg"]], float)
+    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
+    target = np.asarray(cfg.target_m, float)
+    radii = grid(cfg.radius_start_m, cfg.radius_stop_m, cfg.radius_step_m)
+    angles = grid(cfg.angle_start_deg, cfg.angle_stop_deg, cfg.angle_step_deg)
+    sp = np.asarray(cfg.sigma_position_m, float)
+    so = np.array([cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
     sig = {
         "both": np.concatenate([sp, so]),
         "location_only": np.concatenate([sp, 0 * so]),
@@ -325,7 +338,7 @@ def mc3d_moving(params: Mapping[str, Any]) -> pl.DataFrame:
     for variant in VARIANTS_3D:
         s = np.tile(sig[variant], (n, 1))
         for r in radii:
-            pa, pb = moving_geometry(target, float(params["centre_bearing_deg"]), float(r), angles)
+            pa, pb = moving_geometry(target, float(cfg.centre_bearing_deg), float(r), angles)
             cols = _run(pa, pb, s, s.copy(), z, np.tile(target, (n, 1)))
             frames.append(
                 pl.DataFrame(

@@ -1,8 +1,10 @@
 """What the study pages show: the selected rows and columns, the captions and the notes.
 
-Pure functions of the study frames and the study's parameters (the config section, a plain
-dict); the wording is in ``studies/prose.yaml`` (one key per study). The adapters write the
-pages (:func:`sightline.report.tables.write_html_page`) with the figures the study drew.
+Pure functions of the study frames and the study's parameters (its config section, a
+:mod:`sightline.settings.studies` dataclass); the wording is in ``studies/prose.yaml`` (one key
+per study), whose placeholders are filled from the section's plain values (``to_dict``). The
+adapters write the pages (:func:`sightline.report.tables.write_html_page`) with the figures
+the study drew.
 """
 
 from __future__ import annotations
@@ -13,6 +15,14 @@ from typing import Any, NamedTuple
 import polars as pl
 
 from sightline.report.prose import prose
+from sightline.settings.studies import (
+    CovarianceMapping,
+    Efficiency,
+    Mc2dStatic,
+    Mc3dMoving,
+    Mc3dStatic,
+    ZeroError,
+)
 
 #: Radial-error columns shown on the HTML pages (the CSVs carry every column).
 RADIAL = ["n", "n_excluded", "mean_radial_m", "rms_m", "median_radial_m", "cep95_m"]
@@ -78,7 +88,7 @@ def _page(
     )
 
 
-def mc2d_static(df: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
+def mc2d_static(df: pl.DataFrame, cfg: Mc2dStatic) -> StudyPage:
     """Section 5.1.1: the cloud statistics of every variant."""
     show = df.select(
         "variant",
@@ -99,7 +109,7 @@ def mc2d_static(df: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
         "ks_normal_y",
         "ks_rayleigh",
     )
-    return _page("mc2d_static", [(show, "table")], params)
+    return _page("mc2d_static", [(show, "table")], cfg.to_dict())
 
 
 def mc2d_distance(runs: pl.DataFrame, bias: pl.DataFrame) -> StudyPage:
@@ -121,11 +131,11 @@ def angle_sweep_2d(df: pl.DataFrame) -> StudyPage:
     return _page("angle_sweep_2d", [(show, "table")], {})
 
 
-def covariance_mapping(cm: pl.DataFrame, cm3: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
+def covariance_mapping(cm: pl.DataFrame, cm3: pl.DataFrame, cfg: CovarianceMapping) -> StudyPage:
     """Section 5.1.4: the 2-D map at a few points, the 3-D static scenarios, the diff range."""
     inr = cm.filter(pl.col("in_paper_range"))
     values = {
-        **params,
+        **cfg.to_dict(),
         "in_range_min": inr["diff_m"].min(),
         "in_range_max": inr["diff_m"].max(),
         "all_min": cm["diff_m"].min(),
@@ -141,7 +151,7 @@ def covariance_mapping(cm: pl.DataFrame, cm3: pl.DataFrame, params: Mapping[str,
     )
 
 
-def mc3d_static(df: pl.DataFrame, params: Mapping[str, Any], lead: Sequence[str]) -> StudyPage:
+def mc3d_static(df: pl.DataFrame, cfg: Mc3dStatic, lead: Sequence[str]) -> StudyPage:
     """Section 5.2.1: per-axis RMS (``lead`` columns first), their SEs, bounds, exclusions."""
     show = df.select(
         [
@@ -161,7 +171,7 @@ def mc3d_static(df: pl.DataFrame, params: Mapping[str, Any], lead: Sequence[str]
             "n_excluded",
         ]
     )
-    return _page("mc3d_static", [(show, "table")], params)
+    return _page("mc3d_static", [(show, "table")], cfg.to_dict())
 
 
 def mc3d_noise_sweep(df: pl.DataFrame) -> StudyPage:
@@ -180,20 +190,20 @@ def mc3d_noise_sweep(df: pl.DataFrame) -> StudyPage:
     return _page("mc3d_noise_sweep", [(show, "table")], {})
 
 
-def mc3d_moving(df: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
+def mc3d_moving(df: pl.DataFrame, cfg: Mc3dMoving) -> StudyPage:
     """Section 5.2.3: every radius at a few angles."""
     show = df.filter(pl.col("angle_deg").is_in([30.0, 60.0, 90.0, 120.0, 150.0])).select(
         "variant", "radius_m", "angle_deg", *RADIAL, "crlb_mean_radial_m", "crlb_rmse_m"
     )
-    return _page("mc3d_moving", [(show, "table")], params)
+    return _page("mc3d_moving", [(show, "table")], cfg.to_dict())
 
 
-def efficiency(df: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
+def efficiency(df: pl.DataFrame, cfg: Efficiency) -> StudyPage:
     """Beyond the report: every configuration, the ratio ranges inside the angle range."""
     inr = df.filter(pl.col("in_angle_range"))
-    lo, hi = params["efficient_angle_range_deg"]
+    lo, hi = cfg.efficient_angle_range_deg
     values = {
-        **params,
+        **cfg.to_dict(),
         "lo": lo,
         "hi": hi,
         "weighted_min": inr["ratio_weighted"].min(),
@@ -202,7 +212,7 @@ def efficiency(df: pl.DataFrame, params: Mapping[str, Any]) -> StudyPage:
         "unweighted_max": inr["ratio_unweighted"].max(),
         "n_meeting": int(inr["meets_bound"].sum()),
         "n_in_range": inr.height,
-        "layout_names": ", ".join(str(lay["name"]) for lay in params["layouts"]),
+        "layout_names": ", ".join(str(lay.name) for lay in cfg.layouts),
     }
     return _page("efficiency", [(df.drop("n_total"), "table")], values)
 
@@ -229,7 +239,7 @@ def _verdict(ok: bool) -> str:
 
 def zero_error_2d_notes(
     df: pl.DataFrame,
-    bounds: Mapping[str, Any],
+    bounds: ZeroError,
     reported_m: float | None,
     record: Mapping[str, Any],
 ) -> list[str]:
@@ -239,8 +249,8 @@ def zero_error_2d_notes(
     ----------
     df : polars.DataFrame
         :func:`sightline.studies.zero_error.zero_error_2d`.
-    bounds : mapping
-        The ``zero_error`` config section (``max_error_2d_m``, ``max_forms_diff_m``), m.
+    bounds : ZeroError
+        The ``zero_error`` config section (``max_error_2d_m``, ``max_forms_diff_m``, m).
     reported_m : float or None
         The largest error the report states, m.
     record : mapping
@@ -249,7 +259,7 @@ def zero_error_2d_notes(
     printed = df["error_printed_angles_m"]
     notes = say(
         "zero_error_2d.notes",
-        **bounds,
+        **bounds.to_dict(),
         verdict=_verdict(bool(df["within_bound"].all())),
         max_error=df["error_m"].max(),
         max_forms=df["forms_diff_m"].max(),

@@ -24,6 +24,7 @@ from sightline.adapters.studies.zero_error import (
     run_zero_error_3d,
     zero_error_groups,
 )
+from sightline.settings.studies import Studies
 
 __all__ = [
     "run_angle_sweep_2d",
@@ -42,14 +43,15 @@ __all__ = [
 
 
 def study_outputs(reports_dir: str, studies: Mapping[str, Any]) -> dict[str, list[str]]:
-    """Figure file names of the studies whose count depends on the config (for the rules)."""
+    """Figure file names of the studies whose count depends on the config (for the rules).
+
+    ``studies`` is the config's ``studies`` mapping (read as :class:`Studies`).
+    """
+    cfg = Studies.from_mapping(studies, "studies")
     sim = f"{reports_dir}/simulations"
     return {
         "mc3d_static": [
-            f"{sim}/mc3d_static_scenario{s['name']}.png"
-            for s in studies["mc3d_static"]["scenarios"]
+            f"{sim}/mc3d_static_scenario{s.name}.png" for s in cfg.mc3d_static.scenarios
         ],
-        "mc3d_noise_sweep": [
-            f"{sim}/mc3d_noise_{s}.png" for s in studies["mc3d_noise_sweep"]["sweeps"]
-        ],
+        "mc3d_noise_sweep": [f"{sim}/mc3d_noise_{s}.png" for s in cfg.mc3d_noise_sweep.sweeps],
     }

@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import polars as pl
 
-from sightline.adapters.common import param, stage_log
+from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
     SingleFrameStudy,
     named,
     run_single,
+    study_settings,
     write_frame,
     write_study_page,
 )
+from sightline.settings.studies import CovarianceMapping, Efficiency
 from sightline.studies import efficiency as eff
 from sightline.studies import figures, mc2d, mc3d, pages
 
@@ -27,6 +29,7 @@ COVARIANCE_FIGURES = {"predicted": "fig_predicted", "diff": "fig_diff", "three_d
 #: Engine, figures and page of the rule ``efficiency``.
 EFFICIENCY = SingleFrameStudy(
     "efficiency",
+    Efficiency,
     eff.efficiency,
     lambda df, p, out: figures.efficiency(df, out.fig),
     pages.efficiency,
@@ -35,16 +38,16 @@ EFFICIENCY = SingleFrameStudy(
 
 def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.4 and its 3-D form: Monte Carlo vs first-order covariance."""
-    p = dict(param(params, "study"))
+    cfg, raw = study_settings(params, CovarianceMapping, "covariance_mapping")
     with stage_log(log, "covariance_mapping") as logger:
-        cm = mc2d.covariance_mapping_2d(pl.read_parquet(input.sweep), p["exclude_distances_m"])
+        cm = mc2d.covariance_mapping_2d(pl.read_parquet(input.sweep), cfg.exclude_distances_m)
         cm3 = mc3d.covariance_mapping_3d(
             pl.read_parquet(input.static3d), pl.read_parquet(input.moving)
         )
-        write_frame(cm, output.parquet, output.csv, "covariance_mapping", p, input)
-        write_frame(cm3, output.parquet_3d, output.csv_3d, "covariance_mapping", p, input)
+        write_frame(cm, output.parquet, output.csv, "covariance_mapping", raw, input)
+        write_frame(cm3, output.parquet_3d, output.csv_3d, "covariance_mapping", raw, input)
         images = figures.covariance_mapping(cm, cm3, named(output, COVARIANCE_FIGURES))
-        write_study_page(output.html, pages.covariance_mapping(cm, cm3, p), images)
+        write_study_page(output.html, pages.covariance_mapping(cm, cm3, cfg), images)
         logger.info("covariance_mapping: %d 2-D rows, %d 3-D rows", cm.height, cm3.height)
 
 

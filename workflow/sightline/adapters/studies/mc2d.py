@@ -5,14 +5,16 @@ varying distance (5.1.2) and the distance x angle sweep (5.1.3), engines in
 
 from __future__ import annotations
 
-from sightline.adapters.common import param, stage_log
+from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
     SingleFrameStudy,
     named,
     run_single,
+    study_settings,
     write_frame,
     write_study_page,
 )
+from sightline.settings.studies import AngleSweep2d, Mc2dDistance, Mc2dStatic
 from sightline.studies import figures, mc2d, pages
 
 #: Output names of the figures of ``mc2d_static`` (the figure roles).
@@ -42,6 +44,7 @@ ANGLE_SWEEP_FIGURES = {
 #: Engine, figures and page of the rule ``angle_sweep_2d``.
 ANGLE_SWEEP_2D = SingleFrameStudy(
     "angle_sweep_2d",
+    AngleSweep2d,
     mc2d.angle_sweep_2d,
     lambda df, p, out: figures.variant_sweeps(
         "angle_sweep_2d",
@@ -56,24 +59,24 @@ ANGLE_SWEEP_2D = SingleFrameStudy(
 
 def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.1: ``mc2d_static`` table, cloud and histograms (Figures 5-4..5-9)."""
-    p = dict(param(params, "study"))
+    cfg, raw = study_settings(params, Mc2dStatic, "mc2d_static")
     with stage_log(log, "mc2d_static") as logger:
-        df, samples = mc2d.mc2d_static(p)
-        write_frame(df, output.parquet, output.csv, "mc2d_static", p, input)
-        images = figures.mc2d_static(samples, p, named(output, MC2D_STATIC_FIGURES))
-        write_study_page(output.html, pages.mc2d_static(df, p), images)
-        logger.info("mc2d_static: %d variants, %d draws", df.height, p["iterations"])
+        df, samples = mc2d.mc2d_static(cfg)
+        write_frame(df, output.parquet, output.csv, "mc2d_static", raw, input)
+        images = figures.mc2d_static(samples, cfg, named(output, MC2D_STATIC_FIGURES))
+        write_study_page(output.html, pages.mc2d_static(df, cfg), images)
+        logger.info("mc2d_static: %d variants, %d draws", df.height, cfg.iterations)
 
 
 def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.2: the twelve runs, the position-error bias and its share (Figs 5-13..5-16)."""
-    p = dict(param(params, "study"))
+    cfg, raw = study_settings(params, Mc2dDistance, "mc2d_distance")
     with stage_log(log, "mc2d_distance") as logger:
-        runs, bias = mc2d.mc2d_distance(p)
-        write_frame(runs, output.parquet, output.csv, "mc2d_distance", p, input)
-        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", p, input)
+        runs, bias = mc2d.mc2d_distance(cfg)
+        write_frame(runs, output.parquet, output.csv, "mc2d_distance", raw, input)
+        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", raw, input)
         images = figures.mc2d_distance(
-            runs, bias, int(p["figure_5_13_run"]), named(output, MC2D_DISTANCE_FIGURES)
+            runs, bias, int(cfg.figure_5_13_run), named(output, MC2D_DISTANCE_FIGURES)
         )
         write_study_page(output.html, pages.mc2d_distance(runs, bias), images)
         logger.info("mc2d_distance: %d rows", runs.height)

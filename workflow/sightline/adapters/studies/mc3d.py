@@ -9,17 +9,19 @@ from pathlib import Path
 
 import yaml
 
-from sightline.adapters.common import param, stage_log
+from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
     SingleFrameStudy,
     inputs_of,
     named,
     run_single,
+    study_settings,
     write_study_page,
 )
 from sightline.errors import ConfigError
 from sightline.provenance import write_parquet
 from sightline.report.tables import write_csv
+from sightline.settings.studies import Mc3dMoving, Mc3dNoiseSweep, Mc3dStatic
 from sightline.studies import figures, mc3d, pages
 
 #: Figure roles (noise variants and the comparison) of ``mc3d_moving`` -> output names.
@@ -33,13 +35,15 @@ MOVING_FIGURES = {
 #: Engine, figures and page of the rule ``mc3d_noise_sweep``.
 NOISE_SWEEP = SingleFrameStudy(
     "mc3d_noise_sweep",
+    Mc3dNoiseSweep,
     mc3d.mc3d_noise_sweep,
-    lambda df, p, out: figures.mc3d_noise_sweep(df, p["sweeps"], list(out.figs)),
+    lambda df, p, out: figures.mc3d_noise_sweep(df, p.sweeps, list(out.figs)),
     lambda df, p: pages.mc3d_noise_sweep(df),
 )
 #: Engine, figures and page of the rule ``mc3d_moving``.
 MOVING = SingleFrameStudy(
     "mc3d_moving",
+    Mc3dMoving,
     mc3d.mc3d_moving,
     lambda df, p, out: figures.variant_sweeps(
         "mc3d_moving", df, "radius_m", ("both", "location_only"), named(out, MOVING_FIGURES)
@@ -67,16 +71,16 @@ def read_paper_rms(paper_file: str) -> dict[str, list[float]]:
 
 def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.1: ``mc3d_static`` with the report's RMS values side by side."""
-    p = dict(param(params, "study"))
+    cfg, raw = study_settings(params, Mc3dStatic, "mc3d_static")
     with stage_log(log, "mc3d_static") as logger:
-        df, samples = mc3d.mc3d_static(p)
+        df, samples = mc3d.mc3d_static(cfg)
         df = mc3d.with_paper_rms(df, read_paper_rms(input.paper))
-        write_parquet(df, output.parquet, "mc3d_static", p, inputs_of(input))
+        write_parquet(df, output.parquet, "mc3d_static", raw, inputs_of(input))
         df = mc3d.paper_first(df)
         write_csv(df, output.csv)
-        names = [s["name"] for s in p["scenarios"]]
+        names = [s.name for s in cfg.scenarios]
         images = figures.mc3d_static(samples, names, list(output.figs))
-        write_study_page(output.html, pages.mc3d_static(df, p, mc3d.STATIC_LEAD), images)
+        write_study_page(output.html, pages.mc3d_static(df, cfg, mc3d.STATIC_LEAD), images)
         logger.info("mc3d_static: %d scenarios", df.height)
 
 

@@ -1,11 +1,11 @@
-"""Writers shared by the studies adapters (the Parquet + CSV twins, the HTML page) and the
-runner of the studies whose engine returns one frame."""
+"""Writers shared by the studies adapters (the Parquet + CSV twins, the HTML page), the typed
+``study`` parameters of a rule, and the runner of the studies whose engine returns one frame."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar
 
 import polars as pl
 from great_tables import GT
@@ -13,7 +13,24 @@ from great_tables import GT
 from sightline.adapters.common import param, relpath, stage_log
 from sightline.provenance import write_parquet
 from sightline.report.tables import gt_table, write_csv, write_html_page
+from sightline.settings import Section
 from sightline.studies.pages import StudyPage
+
+S = TypeVar("S", bound=Section)
+
+
+def study_settings(params: Any, cls: type[S], stage: str) -> tuple[S, dict[str, Any]]:
+    """The rule's ``study`` parameters as the section ``studies.<stage>``, and as given.
+
+    Returns
+    -------
+    section : Section
+        ``cls`` built from the rule's mapping (the engines, figures and pages take it).
+    raw : dict
+        The rule's mapping itself, which the provenance records (unchanged by typing).
+    """
+    raw = dict(param(params, "study"))
+    return cls.from_mapping(raw, f"studies.{stage}"), raw
 
 
 def inputs_of(input_: Any) -> list[str]:
@@ -52,21 +69,23 @@ class SingleFrameStudy(NamedTuple):
     """A study whose engine returns one frame, and how its figures and page are made."""
 
     stage: str
-    engine: Callable[[Mapping[str, Any]], pl.DataFrame]
-    #: ``(frame, params, rule output) -> figure files in page order``
-    figures: Callable[[pl.DataFrame, Mapping[str, Any], Any], Sequence[str | Path]]
-    #: ``(frame, params) -> page``
-    page: Callable[[pl.DataFrame, Mapping[str, Any]], StudyPage]
+    #: the config section class of ``studies.<stage>``
+    settings: type[Section]
+    engine: Callable[[Any], pl.DataFrame]
+    #: ``(frame, section, rule output) -> figure files in page order``
+    figures: Callable[[pl.DataFrame, Any, Any], Sequence[str | Path]]
+    #: ``(frame, section) -> page``
+    page: Callable[[pl.DataFrame, Any], StudyPage]
 
 
 def run_single(study: SingleFrameStudy, input_: Any, output: Any, params: Any, log: Any) -> None:
-    """The rule of ``study``: engine on the ``study`` parameters, the twins, figures, page."""
-    p = dict(param(params, "study"))
+    """The rule of ``study``: engine on the ``study`` section, the twins, figures, page."""
+    cfg, raw = study_settings(params, study.settings, study.stage)
     with stage_log(log, study.stage) as logger:
-        df = study.engine(p)
-        write_frame(df, output.parquet, output.csv, study.stage, p, input_)
-        images = study.figures(df, p, output)
-        write_study_page(output.html, study.page(df, p), images)
+        df = study.engine(cfg)
+        write_frame(df, output.parquet, output.csv, study.stage, raw, input_)
+        images = study.figures(df, cfg, output)
+        write_study_page(output.html, study.page(df, cfg), images)
         logger.info(
             "%s: %d rows, %d excluded draws", study.stage, df.height, df["n_excluded"].sum()
         )

@@ -12,6 +12,7 @@ from sightline.adapters.common import param, stage_log
 from sightline.adapters.studies.writing import write_page
 from sightline.provenance import provenance_record
 from sightline.report.tables import gt_table, write_csv
+from sightline.settings.studies import ZeroError
 from sightline.studies import pages
 from sightline.studies import zero_error as ze
 from sightline.studies.pages import say
@@ -25,20 +26,21 @@ def zero_error_groups(scenarios_file: str | Path) -> list[str]:
 def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
     """Rule ``zero_error_2d``: Appendix A scenarios -> CSV, HTML, Figure 4-18/4-19 PNGs."""
     with stage_log(log, "zero_error_2d") as logger:
-        cfg = dict(param(params, "zero_error"))
+        raw = dict(param(params, "zero_error"))
+        cfg = ZeroError.from_mapping(raw, "zero_error")
         two_d = ze.load_scenarios(input.scenarios)["two_d"]
-        df = ze.zero_error_2d(two_d, cfg["max_error_2d_m"], cfg["max_forms_diff_m"])
+        df = ze.zero_error_2d(two_d, cfg.max_error_2d_m, cfg.max_forms_diff_m)
         write_csv(df, output.csv)
         ze.figure_2d(df, two_d["target_m"], output.figure)
         reported = two_d.get("reported_max_error_m")
-        ze.figure_2d_errors(df, cfg["max_error_2d_m"], reported, output.errors_figure)
+        ze.figure_2d_errors(df, cfg.max_error_2d_m, reported, output.errors_figure)
         logger.info(
             "max error %.3e m, max forms diff %.3e m, pass=%s",
             df["error_m"].max(),
             df["forms_diff_m"].max(),
             bool(df["within_bound"].all()),
         )
-        record = provenance_record("zero_error_2d", cfg, [input.scenarios])
+        record = provenance_record("zero_error_2d", raw, [input.scenarios])
         x, y = two_d["target_m"][:2]
         table = gt_table(
             df.select(pages.ZERO_ERROR_2D_COLUMNS),
@@ -58,7 +60,7 @@ def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
 def run_zero_error_3d(input, output, params, log) -> None:  # noqa: A002
     """Rule ``zero_error_3d``: Figures 4-20..4-23 scenarios -> CSV, HTML, one PNG per group."""
     with stage_log(log, "zero_error_3d") as logger:
-        cfg = dict(param(params, "zero_error"))
+        raw = dict(param(params, "zero_error"))
         three_d = ze.load_scenarios(input.scenarios)["three_d"]
         df = ze.zero_error_3d(three_d)
         write_csv(df, output.csv)
@@ -71,7 +73,7 @@ def run_zero_error_3d(input, output, params, log) -> None:  # noqa: A002
             df.height,
             df["max_abs_diff_m"].max(),
         )
-        record = provenance_record("zero_error_3d", cfg, [input.scenarios])
+        record = provenance_record("zero_error_3d", raw, [input.scenarios])
         table = (
             gt_table(
                 df.select(pages.ZERO_ERROR_3D_COLUMNS),

@@ -35,6 +35,7 @@ from sightline.report.paper_comparison.rows_3d import (
     zero_error_3d_rows,
 )
 from sightline.report.paper_comparison.rows_field import field_rows
+from sightline.settings.studies import PaperComparison
 from sightline.studies.common import z_of
 
 __all__ = ["COLUMNS", "Rows", "Section", "build_comparison", "page_notes", "summary_by_section"]
@@ -43,7 +44,7 @@ __all__ = ["COLUMNS", "Rows", "Section", "build_comparison", "page_notes", "summ
 def build_comparison(
     frames: Mapping[str, pl.DataFrame | None],
     paper: Mapping[str, Any],
-    tolerances: Mapping[str, Any],
+    tolerances: PaperComparison,
     zero_error_2d_tolerance_m: float,
 ) -> pl.DataFrame:
     """Assemble the paper-comparison table.
@@ -56,7 +57,7 @@ def build_comparison(
         zero_error_3d, field_summary``; a missing or None frame leaves its rows out.
     paper : mapping
         ``data/paper_values.yaml``.
-    tolerances : mapping
+    tolerances : PaperComparison
         The ``studies.paper_comparison`` config section.
     zero_error_2d_tolerance_m : float
         Acceptance bound of the 2-D zero-error errors (config ``zero_error.max_error_2d_m``).
@@ -66,14 +67,14 @@ def build_comparison(
     polars.DataFrame
         Columns :data:`COLUMNS`, in section order.
     """
-    r = Rows(z_of(float(tolerances["ci_level"])), [])
+    r = Rows(z_of(float(tolerances.ci_level)), [])
 
     def get(name: str) -> pl.DataFrame | None:
         df = frames.get(name)
         return df if df is not None and df.height else None
 
     zero_error_2d_rows(r, get("zero_error_2d"), paper, zero_error_2d_tolerance_m)
-    zero_error_3d_rows(r, get("zero_error_3d"), tolerances["zero_error_3d_tolerance_m"])
+    zero_error_3d_rows(r, get("zero_error_3d"), tolerances.zero_error_3d_tolerance_m)
     if (df := get("mc2d_static")) is not None:
         mc2d_static_rows(r, df, paper["mc_2d_static"], tolerances)
     if (runs := get("mc2d_distance")) is not None and (
@@ -90,7 +91,7 @@ def build_comparison(
         mc3d_noise_sweep_rows(r, df, tolerances)
     if (df := get("mc3d_moving")) is not None:
         mc3d_moving_rows(r, df, paper["mc_3d_moving_observers"], tolerances)
-    field_rows(r, get("field_summary"), float(tolerances["field_tolerance_rel"]))
+    field_rows(r, get("field_summary"), float(tolerances.field_tolerance_rel))
     return (
         pl.DataFrame(r.rows, schema=COLUMNS, orient="row")
         if r.rows

@@ -15,6 +15,7 @@ from sightline.report.paper_comparison.rows import (
     independence_row,
     optimum_angle_rows,
 )
+from sightline.settings.studies import PaperComparison
 
 
 def zero_error_2d_rows(r: Rows, z2: pl.DataFrame | None, paper: Mapping, tol_m: float) -> None:
@@ -42,7 +43,7 @@ def zero_error_2d_rows(r: Rows, z2: pl.DataFrame | None, paper: Mapping, tol_m: 
 # --------------------------------------------------------------------------------------------
 
 
-def mc2d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
+def mc2d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: PaperComparison) -> None:
     """Section 5.1.1: the cloud's sigmas and centre, and the Gaussian / Rayleigh fits."""
     s = r.section("5.1.1", "mc2d_static", "simulations/mc2d_static.csv")
     st = df.filter(pl.col("variant") == "static").row(0, named=True)
@@ -58,10 +59,10 @@ def mc2d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) ->
             target[i],
             target[i] + st[f"mean_{c}_err_m"],
             st[f"mean_{c}_err_se_m"],
-            tol["mean_offset_tolerance_m"],
+            tol.mean_offset_tolerance_m,
             axis=c,
         )
-    ks = tol["ks_fit_max"]
+    ks = tol.ks_fit_max
     for c in "xy":
         v = st[f"ks_normal_{c}"]
         s.finding("gaussian", v, v <= ks, ks, axis=c, ks=ks)
@@ -78,7 +79,7 @@ def mc2d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) ->
 
 
 def mc2d_distance_rows(
-    r: Rows, runs: pl.DataFrame, bias: pl.DataFrame, paper: Mapping, tol: Mapping
+    r: Rows, runs: pl.DataFrame, bias: pl.DataFrame, paper: Mapping, tol: PaperComparison
 ) -> None:
     """Section 5.1.2: the position-error bias, its share and the growth with distance."""
     s = r.section("5.1.2", "mc2d_distance", "simulations/mc2d_distance_bias.csv")
@@ -88,10 +89,10 @@ def mc2d_distance_rows(
     )
     if b0.height:
         _bias_without_orientation(
-            s, runs, b0, f["position_bias_no_orientation_error_m"], tol["bias_tolerance_m"]
+            s, runs, b0, f["position_bias_no_orientation_error_m"], tol.bias_tolerance_m
         )
     if b1.height:
-        _bias_at_1deg(s, runs, b1, f, tol["fraction_tolerance"])
+        _bias_at_1deg(s, runs, b1, f, tol.fraction_tolerance)
     _bias_by_heading_sigma(s, bias)
     _growth_with_distance(s, runs)
 
@@ -202,15 +203,15 @@ def _growth_with_distance(s: Section, runs: pl.DataFrame) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def angle_sweep_2d_rows(r: Rows, sw: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
+def angle_sweep_2d_rows(r: Rows, sw: pl.DataFrame, paper: Mapping, tol: PaperComparison) -> None:
     """Section 5.1.3: optimum angle, cost of other angles, error components, curve shapes."""
     s = r.section("5.1.3", "angle_sweep_2d", "simulations/angle_sweep_2d.csv")
     f = paper["findings"]
     both = sw.filter(pl.col("variant") == "both")
-    optimum_angle_rows(s, both, "distance_m", f["optimum_angle_deg"], tol["angle_tolerance_deg"])
-    _increase_over_90(s, both, f, tol["fraction_tolerance"])
-    independence_row(s, sw, "position_only", tol["independence_rel_tolerance"])
-    _crossings_at_90(s, sw, both, f, tol["distance_tolerance_m"])
+    optimum_angle_rows(s, both, "distance_m", f["optimum_angle_deg"], tol.angle_tolerance_deg)
+    _increase_over_90(s, both, f, tol.fraction_tolerance)
+    independence_row(s, sw, "position_only", tol.independence_rel_tolerance)
+    _crossings_at_90(s, sw, both, f, tol.distance_tolerance_m)
     _acute_spike(s, sw)
     _u_shape(s, both)
 
@@ -302,18 +303,20 @@ def _u_shape(s: Section, both: pl.DataFrame) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def covariance_mapping_rows(r: Rows, cm: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
+def covariance_mapping_rows(
+    r: Rows, cm: pl.DataFrame, paper: Mapping, tol: PaperComparison
+) -> None:
     """Section 5.1.4: Monte Carlo minus first-order sigma over the distances the report quotes."""
     s = r.section("5.1.4", "covariance_mapping", "simulations/covariance_mapping.csv")
     inr = cm.filter(pl.col("in_paper_range"))
     lo_p, hi_p = paper["reported_difference_actual_minus_expected_m"]
     a = inr["diff_m"].to_numpy()
     small, large = a[np.argmin(np.abs(a))], a[np.argmax(np.abs(a))]
-    t_m = tol["covariance_diff_tolerance_m"]
+    t_m = tol.covariance_diff_tolerance_m
     s.number("smallest", lo_p, small, None, t_m)
     s.number("largest", hi_p, large, None, t_m)
     rel = float(np.max(np.abs(inr["rel_diff"].to_numpy())))
-    t = tol["covariance_rel_tolerance"]
+    t = tol.covariance_rel_tolerance
     s.finding("first_order_accurate", rel, rel <= t, t, unit="fraction")
     ang = float(inr.sort(pl.col("diff_m").abs(), descending=True)["angle_deg"][0])
     s.finding("obtuse", ang, ang >= 120.0, 120.0, unit="deg")

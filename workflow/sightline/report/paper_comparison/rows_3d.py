@@ -15,6 +15,7 @@ from sightline.report.paper_comparison.rows import (
     independence_row,
     optimum_angle_rows,
 )
+from sightline.settings.studies import PaperComparison
 
 
 def zero_error_3d_rows(r: Rows, z3: pl.DataFrame | None, tol_m: float) -> None:
@@ -44,10 +45,10 @@ def zero_error_3d_rows(r: Rows, z3: pl.DataFrame | None, tol_m: float) -> None:
 # --------------------------------------------------------------------------------------------
 
 
-def mc3d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
+def mc3d_static_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: PaperComparison) -> None:
     """Section 5.2.1: the per-axis RMS of each scenario, and how the scenarios compare."""
     s = r.section("5.2.1", "mc3d_static", "simulations/mc3d_static.csv")
-    rel = tol["rms_rel_tolerance"]
+    rel = tol.rms_rel_tolerance
     _rms_rows(s, df, paper["scenarios"], rel)
     _scenario_findings(s, {row["scenario"]: row for row in df.iter_rows(named=True)}, rel)
 
@@ -96,10 +97,10 @@ def _scenario_findings(s: Section, by: Mapping[str, Mapping[str, Any]], rel: flo
 # --------------------------------------------------------------------------------------------
 
 
-def mc3d_noise_sweep_rows(r: Rows, df: pl.DataFrame, tol: Mapping) -> None:
+def mc3d_noise_sweep_rows(r: Rows, df: pl.DataFrame, tol: PaperComparison) -> None:
     """Section 5.2.2: which axis errors grow (linearly) with which input's noise."""
     s = r.section("5.2.2", "mc3d_noise_sweep", "simulations/mc3d_noise_sweep.csv")
-    r2min = tol["linearity_r2_min"]
+    r2min = tol.linearity_r2_min
     xy, zz, yaw, pitch = (
         df.filter(pl.col("sweep") == name).sort("level")
         for name in ("xy_position_m", "z_position_m", "yaw_deg", "pitch_deg")
@@ -113,7 +114,7 @@ def mc3d_noise_sweep_rows(r: Rows, df: pl.DataFrame, tol: Mapping) -> None:
         s.linear("yaw_linear", yaw["level"], yaw["rms_x_m"], r2min)
         s.near_zero("yaw_z_constant", float(yaw["rms_z_m"].max()))
     if pitch.height:
-        _pitch_sweep_rows(s, pitch, r2min, tol["exponent_tolerance"])
+        _pitch_sweep_rows(s, pitch, r2min, tol.exponent_tolerance)
 
 
 def _z_sweep_rows(s: Section, zz: pl.DataFrame, xy: pl.DataFrame, r2min: float) -> None:
@@ -141,15 +142,15 @@ def _pitch_sweep_rows(s: Section, pitch: pl.DataFrame, r2min: float, tol_exponen
 # --------------------------------------------------------------------------------------------
 
 
-def mc3d_moving_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: Mapping) -> None:
+def mc3d_moving_rows(r: Rows, df: pl.DataFrame, paper: Mapping, tol: PaperComparison) -> None:
     """Section 5.2.3: optimum angle, location vs orientation error over the radii."""
     s = r.section("5.2.3", "mc3d_moving", "simulations/mc3d_moving.csv")
     f = paper["findings"]
     both = df.filter(pl.col("variant") == "both")
-    optimum_angle_rows(s, both, "radius_m", f["optimum_angle_deg"], tol["angle_tolerance_deg"])
-    independence_row(s, df, "location_only", tol["independence_rel_tolerance"])
+    optimum_angle_rows(s, both, "radius_m", f["optimum_angle_deg"], tol.angle_tolerance_deg)
+    independence_row(s, df, "location_only", tol.independence_rel_tolerance)
     _orientation_dominance(
-        s, df, both, f["orientation_dominates_beyond_m"], tol["distance_tolerance_m"]
+        s, df, both, f["orientation_dominates_beyond_m"], tol.distance_tolerance_m
     )
     _orientation_only_rows(s, df, both)
 
