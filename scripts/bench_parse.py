@@ -28,14 +28,15 @@ import polars as pl
 CHILD = r"""
 import json, sys, time
 from sightline.io import read_log
-from sightline.validation.streams import DEFAULTS, validate_streams
+from sightline.settings.validation import Validation
+from sightline.validation.streams import validate_streams
 path, repeat, do_validate = sys.argv[1], int(sys.argv[2]), sys.argv[3] == "1"
 best = float("inf")
 for _ in range(repeat):
     t0 = time.perf_counter()
     parsed = read_log(path)
     if do_validate:
-        validate_streams(parsed.streams, parsed.info, DEFAULTS)
+        validate_streams(parsed.streams, parsed.info, Validation())
     best = min(best, time.perf_counter() - t0)
 rows = sum(df.height for df in parsed.streams.values())
 peak_mb = [int(l.split()[1]) for l in open("/proc/self/status") if l.startswith("VmHWM")][0] / 1024

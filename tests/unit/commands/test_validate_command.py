@@ -92,6 +92,16 @@ def test_usage_errors_exit_2(tmp_path, capsys):
     assert main(["validate", "--config", str(bad), str(SF / "no_gyro.txt")]) == 2
 
 
+def test_config_validation_section_is_used_and_checked(tmp_path, capsys):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("validation:\n  min_samples: {acc: 100000}\n")
+    assert main(["validate", "--config", str(cfg), str(SF / "no_gyro.txt")]) == 1
+    assert "at least 100000 needed" in capsys.readouterr().out
+    cfg.write_text("validation:\n  min_sample: {acc: 1}\n")
+    assert main(["validate", "--config", str(cfg), str(SF / "no_gyro.txt")]) == 2
+    assert "unknown key(s) ['min_sample']" in capsys.readouterr().err
+
+
 def test_json_output(capsys):
     assert main(["validate", "--json", str(SF / "acc_offset_2p17.txt")]) == 0
     reports = json.loads(capsys.readouterr().out)

@@ -7,14 +7,14 @@ import polars as pl
 import pytest
 
 from sightline.io.canonical import STREAMS, empty_stream
+from sightline.settings.validation import Validation
 from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
-from sightline.validation.streams import DEFAULTS
 
 
 @pytest.mark.parametrize("stream", STREAMS)
 def test_empty_canonical_frames_pass_their_model(stream):
     STREAM_MODELS[stream].validate(empty_stream(stream))
-    validated_schema(stream, DEFAULTS).validate(empty_stream(stream))
+    validated_schema(stream, Validation()).validate(empty_stream(stream))
 
 
 def acc(**cols):
@@ -36,7 +36,7 @@ def test_model_is_strict_about_columns_and_dtypes():
 
 
 def test_validated_schema_rejects_nulls_unsorted_and_duplicates():
-    schema = validated_schema("acc", DEFAULTS)
+    schema = validated_schema("acc", Validation())
     for bad in (
         acc(ax_mps2=[None, 0.0]),
         acc(t_s=[0.01, 0.0]),
@@ -48,6 +48,6 @@ def test_validated_schema_rejects_nulls_unsorted_and_duplicates():
 
 def test_failing_rows_names_the_check_per_row():
     df = acc(az_mps2=[9.8, 300.0])
-    fails = failing_rows(range_schema("acc", DEFAULTS), df)
+    fails = failing_rows(range_schema("acc", Validation()), df)
     assert fails.to_dicts() == [{"index": 1, "check": "acc_norm_out_of_range"}]
-    assert failing_rows(range_schema("acc", DEFAULTS), acc()).height == 0
+    assert failing_rows(range_schema("acc", Validation()), acc()).height == 0

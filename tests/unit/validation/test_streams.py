@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import polars as pl
 import pytest
@@ -10,9 +12,10 @@ from support import REPO_ROOT, TEST_DATA
 
 from sightline.io import read_log
 from sightline.io.canonical import STREAMS, conform
+from sightline.settings.validation import Validation
 from sightline.validation.models import validated_schema
 from sightline.validation.report import summary_tables
-from sightline.validation.streams import DEFAULTS, merge_params, validate_streams
+from sightline.validation.streams import kind_limits, required_streams, validate_streams
 
 DATA = TEST_DATA / "sensorfusion"
 REPO = REPO_ROOT
@@ -60,7 +63,9 @@ def frames(
 
 
 INFO = {"time_unit_s": 1e-3, "time_base": "boot", "t0_raw": 1_000_000.0, "sources": {}}
-LIMITS = merge_params({"min_samples": {"acc": 10, "gyr": 10, "mag": 10, "gps": 1, "ori": 1}})
+LIMITS = Validation.from_mapping(
+    {"min_samples": {"acc": 10, "gyr": 10, "mag": 10, "gps": 1, "ori": 1}}
+)
 
 
 def run(streams, limits=LIMITS, **kw):
@@ -223,7 +228,7 @@ def test_acc_offset_by_2_to_the_17_s_is_detected_and_corrected():
 
 def test_power_of_two_correction_can_be_disabled():
     got = read_log(DATA / "acc_offset_2p17.txt")
-    limits = merge_params({**LIMITS, "correct_power_of_two_offsets": False})
+    limits = dataclasses.replace(LIMITS, correct_power_of_two_offsets=False)
     r = validate_streams(got.streams, got.info, limits, source="x.txt")
     assert not r.usable
     assert any("clock disagreement" in p and "2^17" in p for p in r.problems)
@@ -276,7 +281,7 @@ def test_foreign_time_base_stream_fails_or_aligns():
     r = run(s)
     assert not r.usable
     assert any("GPS stamps are unix time" in p for p in r.problems)
-    r = run(s, limits=merge_params({**LIMITS, "foreign_time_base": "align_start"}))
+    r = run(s, limits=dataclasses.replace(LIMITS, foreign_time_base="align_start"))
     assert r.usable
     assert r.streams["gps"]["t_s"].to_list() == pytest.approx([0.0, 1.0])
     assert r.report["streams"]["gps"]["repaired_by_reason"] == {"foreign_time_base_aligned": 2}
@@ -320,7 +325,9 @@ def test_too_few_samples_in_the_window():
     s = frames(gps_every=10)
     r = run(s, window_s=[1.5, 60.0])  # 0.5 s of data inside the window: 50 samples
     assert r.usable
-    limits = merge_params({**LIMITS, "min_samples": {**LIMITS["min_samples"], "acc": 60}})
+    limits = dataclasses.replace(
+        LIMITS, min_samples=dataclasses.replace(LIMITS.min_samples, acc=60)
+    )
     r = run(s, limits=limits, window_s=[1.5, 60.0])
     assert not r.usable
     assert any(
@@ -367,4 +374,14 @@ def test_summary_tables():
 
 def test_defaults_equal_the_config_section():
     config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
-    assert config["validation"] == DEFAULTS
+    assert config["validation"] == Validation().to_dict()
+
+
+def test_kind_limits_replace_only_the_limits_the_kind_overrides():
+    base = Validation()
+    sweep = kind_limits(base, "magnetometer_sweep")
+    assert sweep.mag_min_uT == 1.0 and sweep.mag_max_uT == base.mag_max_uT
+    assert dataclasses.replace(sweep, mag_min_uT=base.mag_min_uT) == base
+    assert kind_limits(base, "field_test") is base and kind_limits(base, "unknown") is base
+    assert required_streams(base, "field_test") == ["acc", "mag", "gps"]
+    assert required_streams(base, "unknown") == []

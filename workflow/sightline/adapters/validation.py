@@ -19,9 +19,9 @@ from sightline.errors import LogError
 from sightline.io.canonical import STREAMS
 from sightline.provenance import write_json, write_parquet
 from sightline.report.tables import write_csv, write_html_page
+from sightline.settings.validation import Validation
 from sightline.validation.observer import validate_observer
 from sightline.validation.report import page_notes, page_tables, page_title, summary_tables
-from sightline.validation.streams import merge_params
 
 
 def session_info(session: Any) -> dict[str, Any]:
@@ -41,7 +41,7 @@ def write_report_html(
 def run_validate(input, output, params, wildcards, log) -> None:
     """Rule ``validate``: canonical streams -> validated streams, rejected rows, reports."""
     with stage_log(log, "validate") as logger:
-        limits = merge_params(param(params, "validation"))
+        limits = Validation.from_mapping(param(params, "validation"), "validation")
         sess = dict(param(params, "session") or {})
         info = json.loads(Path(param(input, "info")).read_text())
         raw = Path(param(input, "log"))
@@ -74,7 +74,7 @@ def run_validate(input, output, params, wildcards, log) -> None:
             logger.info("rejected %s: %d", key, n)
         if not result.usable:
             raise LogError("; ".join(result.problems))
-        rec = {"validation": limits, "session": sess}
+        rec = {"validation": limits.to_dict(), "session": sess}
         inputs = [param(input, s) for s in STREAMS] + [param(input, "unread"), param(input, "info")]
         for s in STREAMS:
             write_parquet(result.streams[s], param(output, f"v_{s}"), "validate", rec, inputs)

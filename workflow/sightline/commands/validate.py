@@ -20,12 +20,13 @@ from typing import Any, TextIO
 
 import yaml
 
-from sightline.errors import SightlineError
+from sightline.errors import ConfigError, SightlineError
 from sightline.io import FORMATS, read_log
-from sightline.sessions.discovery import load_schema, load_session, session_config
+from sightline.sessions.discovery import Session, load_schema, load_session, session_config
+from sightline.settings.validation import Validation
 from sightline.validation.observer import validate_observer
 from sightline.validation.report import summary_tables
-from sightline.validation.streams import KINDS, merge_params
+from sightline.validation.streams import KINDS
 
 DEFAULT_CONFIG = Path("config/config.yaml")
 
@@ -129,9 +130,12 @@ def check_log(
     fmt: str | None,
     kind: str,
     window: Any,
-    limits: Mapping[str, Any],
+    limits: Validation,
 ) -> dict[str, Any]:
-    """Read and validate one log; a ``SightlineError`` becomes an unusable report."""
+    """Read and validate one log; a ``SightlineError`` becomes an unusable report.
+
+    ``limits`` is the config section ``validation`` (:class:`Validation`).
+    """
     try:
         parsed = read_log(path, fmt)
         result = validate_observer(
@@ -142,26 +146,32 @@ def check_log(
     return result.report
 
 
+def _session_limits(session: Session, config: Mapping[str, Any] | None) -> Validation:
+    """The ``validation`` section a session folder is checked with.
+
+    With a config file: its section with the session's ``params:`` (as the pipeline merges
+    them); without one: the built-in defaults updated with the session's ``params.validation``.
+    Raises ``SightlineError`` (or ``KeyError``) naming the problem for an invalid override.
+    """
+    if config is not None:
+        merged = session_config(config, session, load_schema("config.schema.yaml"))
+        return Validation.from_mapping(merged["validation"], "validation")
+    override = (session.spec.get("params") or {}).get("validation")
+    return Validation.from_mapping(override, "validation")
+
+
 def _targets(
-    path: Path, args: argparse.Namespace, config: dict[str, Any] | None
+    path: Path, args: argparse.Namespace, config: dict[str, Any] | None, base: Validation
 ) -> list[tuple[str, Any]]:
-    """``[(label, report or error message)]`` for one PATH."""
-    base = (config or {}).get("validation")
+    """``[(label, report or error message)]`` for one PATH (``base``: the config's limits)."""
     if (path / "session.yaml").is_file():
         session = load_session(path)
         if not session.ok:
             return [(str(path / "session.yaml"), session.error)]
-        limits = merge_params(base)
-        if config is not None:
-            try:
-                limits = merge_params(
-                    session_config(config, session, load_schema("config.schema.yaml"))["validation"]
-                )
-            except (SightlineError, KeyError) as exc:
-                return [(str(path / "session.yaml"), str(exc))]
-        else:
-            override = (session.spec.get("params") or {}).get("validation")
-            limits = merge_params({**(base or {}), **(override or {})})
+        try:
+            limits = _session_limits(session, config)
+        except (SightlineError, KeyError) as exc:
+            return [(str(path / "session.yaml"), str(exc))]
         out = []
         for o in session.observers():
             spec = session.observer_spec(o)
@@ -174,7 +184,7 @@ def _targets(
             )
             out.append((f"{session.id}/{o}", report))
         return out
-    return [(str(path), check_log(path, args.format, args.kind, args.window, merge_params(base)))]
+    return [(str(path), check_log(path, args.format, args.kind, args.window, base))]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -185,13 +195,14 @@ def run(args: argparse.Namespace) -> int:
         return 2
     try:
         config = _load_config(args.config)
-    except (OSError, ValueError, yaml.YAMLError) as exc:
+        base = Validation.from_mapping((config or {}).get("validation"), "validation")
+    except (OSError, ValueError, yaml.YAMLError, ConfigError) as exc:
         print(f"sightline validate: cannot read --config: {exc}", file=sys.stderr)
         return 2
     usable = True
     reports = []
     for p in args.paths:
-        for label, report in _targets(Path(p), args, config):
+        for label, report in _targets(Path(p), args, config, base):
             if isinstance(report, str):  # session.yaml error
                 usable = False
                 reports.append({"source": label, "usable": False, "problems": [report]})

@@ -20,6 +20,7 @@ import numpy as np
 import polars as pl
 
 from sightline.io.canonical import IMU_STREAMS, STREAM_NAMES
+from sightline.settings.validation import Validation
 
 #: tie-break order of the inertial streams when two reference groups are as large
 REFERENCE_PRIORITY = ("gyr", "mag", "acc", "ori")
@@ -106,16 +107,16 @@ def _exact_offset(stream: str, sp: Span, ref: Span, thr: float, min_exp: int) ->
 
 
 def _disagreeing(
-    stream: str, entry: dict[str, Any], ref: Span, ref_names: str, limits: Mapping[str, Any]
+    stream: str, entry: dict[str, Any], ref: Span, ref_names: str, limits: Validation
 ) -> StreamClock:
     """The verdict on a stream outside the reference's tolerance: corrected, or why not."""
-    thr = float(limits["clock_disagreement_s"])
+    thr = float(limits.clock_disagreement_s)
     sp = (entry["start_s"], entry["end_s"])
     name = STREAM_NAMES[stream]
     constant, offset, p2 = _exact_offset(
-        stream, sp, ref, thr, int(limits["power_of_two_min_exponent"])
+        stream, sp, ref, thr, int(limits.power_of_two_min_exponent)
     )
-    if p2 is not None and limits["correct_power_of_two_offsets"]:
+    if p2 is not None and limits.correct_power_of_two_offsets:
         k = _exponent(p2)
         entry.update(status="corrected", offset_s=offset, correction_s=-p2, power_of_two=k)
         return StreamClock(
@@ -146,14 +147,14 @@ def _disagreeing(
 
 
 def stream_clock(
-    stream: str, sp: Span, ref_group: Sequence[str], ref: Span, limits: Mapping[str, Any]
+    stream: str, sp: Span, ref_group: Sequence[str], ref: Span, limits: Validation
 ) -> StreamClock:
     """The clock verdict of one stream against the reference group and span."""
     entry: dict[str, Any] = {"start_s": sp[0], "end_s": sp[1]}
     entry["start_offset_s"], entry["end_offset_s"] = sp[0] - ref[0], sp[1] - ref[1]
     if stream in ref_group:
         entry["status"] = "reference"
-    elif _agrees(stream, sp, ref, float(limits["clock_disagreement_s"])):
+    elif _agrees(stream, sp, ref, float(limits.clock_disagreement_s)):
         entry["status"] = "ok"
     else:
         return _disagreeing(stream, entry, ref, "/".join(ref_group), limits)
@@ -161,7 +162,7 @@ def stream_clock(
 
 
 def check_clocks(
-    streams: Mapping[str, pl.DataFrame], limits: Mapping[str, Any], skip: Sequence[str] = ()
+    streams: Mapping[str, pl.DataFrame], limits: Validation, skip: Sequence[str] = ()
 ) -> tuple[dict[str, float], dict[str, Any], list[str], list[str]]:
     """Compare the streams' time spans; find constant offsets and exact power-of-two ones.
 
@@ -169,7 +170,7 @@ def check_clocks(
     ----------
     streams : mapping str -> DataFrame
         Canonical frames with ``t_s`` (s); empty ones and those in ``skip`` are left out.
-    limits : mapping
+    limits : Validation
         ``clock_disagreement_s``, ``power_of_two_min_exponent``,
         ``correct_power_of_two_offsets`` of the config section ``validation``.
     skip : sequence of str
@@ -182,7 +183,7 @@ def check_clocks(
         streams, spans and per-stream status (``reference``, ``ok``, ``corrected``,
         ``span_mismatch``, ``disagrees``).
     """
-    thr = float(limits["clock_disagreement_s"])
+    thr = float(limits.clock_disagreement_s)
     spans = {s: span(df) for s, df in streams.items() if s not in skip and df.height}
     imu = [s for s in IMU_STREAMS if s in spans]
     report: dict[str, Any] = {"threshold_s": thr, "streams": {}}

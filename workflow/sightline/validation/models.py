@@ -14,13 +14,13 @@ and a separate check forbids true nulls in required value columns.
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
 from typing import Any
 
 import pandera.polars as pa
 import polars as pl
 
 from sightline.io.canonical import REQUIRED_VALUES
+from sightline.settings.validation import Validation
 
 
 class StreamModel(pa.DataFrameModel):
@@ -104,16 +104,23 @@ def _row_check(expr: pl.Expr, name: str, error: str) -> pa.Check:
     return pa.Check(fn, name=name, error=error)
 
 
-def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
+def range_checks(stream: str, limits: Validation) -> list[pa.Check]:
     """Physical-range checks of ``stream``; each check's name is the rejection reason.
 
     A row holding a NaN passes (NaN rows are kept and counted, not rejected).
+
+    Parameters
+    ----------
+    stream : str
+        Canonical stream name (``acc``, ``gyr``, ``mag``, ``gps``, ``ori``).
+    limits : Validation
+        The config section ``validation`` (norm bounds in m/s^2, rad/s, uT; GPS ranges in
+        deg and m; quaternion-norm tolerance), the session kind's overrides applied.
     """
     cols = REQUIRED_VALUES[stream]
     nan = _any_nan(cols)
-    v = limits
     if stream == "acc":
-        lo, hi = v["acc_norm_min_mps2"], v["acc_norm_max_mps2"]
+        lo, hi = limits.acc_norm_min_mps2, limits.acc_norm_max_mps2
         return [
             _row_check(
                 nan | _norm(cols).is_between(lo, hi),
@@ -122,12 +129,12 @@ def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
             )
         ]
     if stream == "gyr":
-        hi = v["gyro_max_rad_s"]
+        hi = limits.gyro_max_rad_s
         return [
             _row_check(nan | (_norm(cols) <= hi), "gyr_rate_out_of_range", f"|w| <= {hi} rad/s")
         ]
     if stream == "mag":
-        lo, hi = v["mag_min_uT"], v["mag_max_uT"]
+        lo, hi = limits.mag_min_uT, limits.mag_max_uT
         return [
             _row_check(
                 nan | _norm(cols).is_between(lo, hi),
@@ -137,9 +144,9 @@ def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
         ]
     if stream == "gps":
         (la0, la1), (lo0, lo1), (al0, al1) = (
-            v["lat_range_deg"],
-            v["lon_range_deg"],
-            v["alt_range_m"],
+            limits.lat_range_deg,
+            limits.lon_range_deg,
+            limits.alt_range_m,
         )
         checks = [
             _row_check(
@@ -167,7 +174,7 @@ def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
                 "accuracy >= 0 m",
             ),
         ]
-        if v["reject_null_island"]:
+        if limits.reject_null_island:
             checks.append(
                 _row_check(
                     ~((pl.col("lat_deg") == 0) & (pl.col("lon_deg") == 0)),
@@ -176,7 +183,7 @@ def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
                 )
             )
         return checks
-    tol = v["ori_norm_tolerance"]
+    tol = limits.ori_norm_tolerance
     return [
         _row_check(
             nan | ((_norm(cols) - 1.0).abs() <= tol),
@@ -186,8 +193,12 @@ def range_checks(stream: str, limits: Mapping[str, Any]) -> list[pa.Check]:
     ]
 
 
-def validated_schema(stream: str, limits: Mapping[str, Any]) -> pa.DataFrameSchema:
-    """The schema every validated frame of ``stream`` passes: dtypes, ranges, order, no dups."""
+def validated_schema(stream: str, limits: Validation) -> pa.DataFrameSchema:
+    """The schema every validated frame of ``stream`` passes: dtypes, ranges, order, no dups.
+
+    ``limits`` (:class:`~sightline.settings.validation.Validation`) gives the ranges
+    (:func:`range_checks`).
+    """
     schema = copy.deepcopy(STREAM_MODELS[stream].to_schema())
     values = [c for c in schema.columns if c not in ("line", "t_raw", "t_s")]
     schema.checks = [
@@ -207,8 +218,8 @@ def validated_schema(stream: str, limits: Mapping[str, Any]) -> pa.DataFrameSche
     return schema
 
 
-def range_schema(stream: str, limits: Mapping[str, Any]) -> pa.DataFrameSchema:
-    """The stream's model with only its physical-range checks (to find rows to reject)."""
+def range_schema(stream: str, limits: Validation) -> pa.DataFrameSchema:
+    """The stream's model with only its physical-range checks (``limits``: Validation)."""
     schema = copy.deepcopy(STREAM_MODELS[stream].to_schema())
     schema.checks = [*schema.checks, *range_checks(stream, limits)]
     return schema

@@ -15,6 +15,7 @@ import polars as pl
 
 from sightline.io.canonical import REJECTED_SCHEMA
 from sightline.io.lines import fetch_lines
+from sightline.settings.validation import Validation
 from sightline.validation.streams import merge_rejected, validate_streams
 
 
@@ -46,12 +47,17 @@ def validate_observer(
     unread: pl.DataFrame,
     info: Mapping[str, Any],
     raw: str | Path,
-    limits: Mapping[str, Any],
+    limits: Validation,
     kind: str,
     window_s: Any,
     source: str,
 ):
-    """Validate one observer's streams; return the result with ``rejected`` complete."""
+    """Validate one observer's streams; return the result with ``rejected`` complete.
+
+    ``limits`` is the config section ``validation`` (:class:`Validation`, before the session
+    kind's overrides, which :func:`validate_streams` applies); the other arguments are those
+    of :func:`validate_streams`, plus the reader's ``unread`` lines and the ``raw`` log.
+    """
     result = validate_streams(streams, info, limits, kind=kind, window_s=window_s, source=source)
     result.rejected = fill_text(merge_rejected(unread, result.rejected), raw, info)
     reader_counts = {f"dropped:{k}": v for k, v in info.get("unread_by_reason", {}).items()}

@@ -44,6 +44,7 @@ The tables and notes of the readable report are in :mod:`sightline.validation.re
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -64,40 +65,38 @@ from sightline.io.canonical import (
 )
 from sightline.io.parsing import row_counts
 from sightline.report.prose import prose
+from sightline.settings.validation import Validation
 from sightline.validation.clocks import check_clocks, span
 from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
 
-#: defaults of the config section ``validation`` (config/config.yaml holds the same values)
-DEFAULTS: dict[str, Any] = {
-    "required_streams": {
-        "field_test": ["acc", "mag", "gps"],
-        "magnetometer_sweep": ["mag"],
-        "gyro_stationary": ["gyr"],
-        "gps_static": ["gps"],
-    },
-    "min_samples": {"acc": 50, "gyr": 50, "mag": 50, "gps": 1, "ori": 1},
-    "acc_norm_min_mps2": 1.0,
-    "acc_norm_max_mps2": 80.0,
-    "gyro_max_rad_s": 35.0,
-    "mag_min_uT": 10.0,
-    "mag_max_uT": 200.0,
-    "lat_range_deg": [-90.0, 90.0],
-    "lon_range_deg": [-180.0, 180.0],
-    "alt_range_m": [-500.0, 9000.0],
-    "reject_null_island": True,
-    "ori_norm_tolerance": 0.05,
-    "max_nan_fraction": 0.5,
-    "gap_threshold_s": 0.5,
-    "gps_gap_threshold_s": 5.0,
-    "clock_disagreement_s": 2.0,
-    "correct_power_of_two_offsets": True,
-    "power_of_two_min_exponent": 10,
-    "foreign_time_base": "fail",
-    "max_gaps_listed": 20,
-    "kind_overrides": {"magnetometer_sweep": {"mag_min_uT": 1.0}},
-}
-
 KINDS = ("field_test", "magnetometer_sweep", "gyro_stationary", "gps_static")
+
+
+def kind_limits(limits: Validation, kind: str) -> Validation:
+    """The limits of one session kind: ``limits`` with ``kind_overrides.<kind>`` applied.
+
+    Parameters
+    ----------
+    limits : Validation
+        The config section ``validation``.
+    kind : str
+        Session kind (one of :data:`KINDS`); a kind without overrides keeps the general limits.
+
+    Returns
+    -------
+    Validation
+        ``limits`` with each limit the kind's override gives replaced (same keys and units).
+    """
+    override = getattr(limits.kind_overrides, kind) if kind in KINDS else None
+    if override is None:
+        return limits
+    given = {f.name: getattr(override, f.name) for f in dataclasses.fields(override)}
+    return dataclasses.replace(limits, **{k: v for k, v in given.items() if v is not None})
+
+
+def required_streams(limits: Validation, kind: str) -> list[str]:
+    """The streams a session of ``kind`` needs (``validation.required_streams``; [] if unknown)."""
+    return list(getattr(limits.required_streams, kind)) if kind in KINDS else []
 
 
 @dataclass
@@ -147,7 +146,7 @@ def _clean_stream(
     df: pl.DataFrame,
     unit_s: float,
     log_base: str,
-    limits: Mapping[str, Any],
+    limits: Validation,
 ) -> tuple[pl.DataFrame, list[pl.DataFrame], dict[str, Any]]:
     """Steps 2-5 for one stream: time-base outliers, order, duplicates, ranges."""
     rej: list[pl.DataFrame] = []
@@ -186,8 +185,8 @@ def _clean_stream(
     return df, rej, stats
 
 
-def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Mapping[str, Any]) -> dict[str, Any]:
-    thr = limits["gps_gap_threshold_s"] if stream == "gps" else limits["gap_threshold_s"]
+def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Validation) -> dict[str, Any]:
+    thr = limits.gps_gap_threshold_s if stream == "gps" else limits.gap_threshold_s
     out: dict[str, Any] = {"gap_threshold_s": thr}
     if df.height < 2:
         out.update(rate_hz=None, rate_hz_mean=None, gaps=0, max_gap_s=None, gap_list=[])
@@ -201,7 +200,7 @@ def _rate_and_gaps(stream: str, df: pl.DataFrame, limits: Mapping[str, Any]) -> 
     big = np.flatnonzero(dt > thr)
     out["gaps"] = int(big.size)
     out["max_gap_s"] = float(dt.max())
-    order = big[np.argsort(-dt[big], kind="stable")][: int(limits["max_gaps_listed"])]
+    order = big[np.argsort(-dt[big], kind="stable")][: int(limits.max_gaps_listed)]
     out["gap_list"] = [
         {"start_s": float(t[i]), "duration_s": float(dt[i])} for i in sorted(order.tolist())
     ]
@@ -244,7 +243,7 @@ def _cleaned(
     streams: Mapping[str, pl.DataFrame],
     unit: float,
     log_base: str,
-    limits: Mapping[str, Any],
+    limits: Validation,
     source: str,
     found: _Findings,
 ) -> tuple[dict[str, pl.DataFrame], dict[str, dict[str, Any]]]:
@@ -275,7 +274,7 @@ def _foreign_streams(
     stats: Mapping[str, dict[str, Any]],
     log_base: str,
     required: Sequence[str],
-    limits: Mapping[str, Any],
+    limits: Validation,
     found: _Findings,
 ) -> list[str]:
     """Whole streams on another time base than the log's: flagged, failed or dropped.
@@ -287,7 +286,7 @@ def _foreign_streams(
     foreign = [s for s in STREAMS if clean[s].height and stats[s]["time_base"] != log_base]
     for s in foreign:
         stats[s]["foreign_time_base"] = True
-        if limits["foreign_time_base"] == "align_start":
+        if limits.foreign_time_base == "align_start":
             found.warnings.append(
                 f"{STREAM_NAMES[s]} is on {stats[s]['time_base']} time, the log on {log_base} "
                 "time: aligned by its first sample (foreign_time_base: align_start)"
@@ -311,7 +310,7 @@ def _foreign_streams(
 def _clock_check(
     clean: Mapping[str, pl.DataFrame],
     foreign: Sequence[str],
-    limits: Mapping[str, Any],
+    limits: Validation,
     found: _Findings,
 ) -> tuple[dict[str, float], dict[str, Any]]:
     """Check 7: :func:`check_clocks`, its messages and one repaired row per corrected row."""
@@ -328,7 +327,7 @@ def _retimed(
     corrections: Mapping[str, float],
     foreign: Sequence[str],
     info: Mapping[str, Any],
-    limits: Mapping[str, Any],
+    limits: Validation,
     found: _Findings,
 ) -> float:
     """Set ``t_s`` (s) from ``t_raw`` exactly, in place; return the raw stamp of ``t_s = 0``.
@@ -348,7 +347,7 @@ def _retimed(
     for s in STREAMS:
         if not clean[s].height:
             continue
-        if s in foreign and limits["foreign_time_base"] == "align_start":
+        if s in foreign and limits.foreign_time_base == "align_start":
             first = float(clean[s]["t_raw"].min())
             clean[s] = clean[s].with_columns(((pl.col("t_raw") - first) * unit).alias("t_s"))
             found.rejected.append(_rows(s, clean[s], "foreign_time_base_aligned", "repaired"))
@@ -377,7 +376,7 @@ def _stream_entry(
     rej: pl.DataFrame,
     stats: Mapping[str, Any],
     info: Mapping[str, Any],
-    limits: Mapping[str, Any],
+    limits: Validation,
     required: Sequence[str],
     win: Sequence[float] | None,
 ) -> dict[str, Any]:
@@ -400,7 +399,7 @@ def _stream_entry(
     in_win = _in_window(df, win)
     entry["samples_in_window"] = int(in_win.select(_finite_rows(stream)).to_series().sum())
     entry["required"] = stream in required
-    entry["min_samples"] = int(limits["min_samples"].get(stream, 1))
+    entry["min_samples"] = int(getattr(limits.min_samples, stream))
     return entry
 
 
@@ -408,7 +407,7 @@ def _usability_problems(
     stream_report: Mapping[str, Mapping[str, Any]],
     required: Sequence[str],
     kind: str,
-    limits: Mapping[str, Any],
+    limits: Validation,
     win: Sequence[float] | None,
     log_span: tuple[float, float] | None,
 ) -> list[str]:
@@ -428,10 +427,10 @@ def _usability_problems(
                 f"({e['dropped_by_reason']})"
             )
         else:
-            if e["nan_row_fraction"] > limits["max_nan_fraction"]:
+            if e["nan_row_fraction"] > limits.max_nan_fraction:
                 problems.append(
                     f"{STREAM_NAMES[s]}: {100 * e['nan_row_fraction']:.1f} % of rows hold NaN "
-                    f"(at most {100 * limits['max_nan_fraction']:.0f} % allowed)"
+                    f"(at most {100 * limits.max_nan_fraction:.0f} % allowed)"
                 )
             if e["samples_in_window"] < e["min_samples"]:
                 where = f"window_s {win}" if win is not None else "the log"
@@ -465,7 +464,7 @@ def _gps_summary(gps: pl.DataFrame, win: Sequence[float] | None) -> dict[str, An
 def validate_streams(
     streams: Mapping[str, pl.DataFrame],
     info: Mapping[str, Any],
-    limits: Mapping[str, Any],
+    limits: Validation,
     kind: str = "field_test",
     window_s: Sequence[float] | None = None,
     source: str = "log",
@@ -478,10 +477,11 @@ def validate_streams(
         One canonical frame per stream (``sightline.io``), as read.
     info : mapping
         The reader's ``info`` (``time_unit_s``, ``time_base``, ``t0_raw``, ``sources``, ...).
-    limits : mapping
-        The config section ``validation`` (see ``DEFAULTS``).
+    limits : Validation
+        The config section ``validation`` (``sightline.settings.validation``).
     kind : str
-        Session kind; selects the required streams.
+        Session kind; selects the required streams and the limits of
+        ``validation.kind_overrides`` (:func:`kind_limits`).
     window_s : (start, end), optional
         Analysis window in seconds from the log's start; None: the whole log.
     source : str
@@ -492,10 +492,10 @@ def validate_streams(
     ValidationResult
         ``problems`` lists every reason the log cannot serve (each naming ``source``).
     """
-    limits = {**limits, **(limits.get("kind_overrides") or {}).get(kind, {})}
+    limits = kind_limits(limits, kind)
     unit = float(info["time_unit_s"])
     log_base = str(info["time_base"])
-    required = list(limits["required_streams"].get(kind, []))
+    required = required_streams(limits, kind)
     found = _Findings()
     clean, stats = _cleaned(streams, unit, log_base, limits, source, found)
     foreign = _foreign_streams(clean, stats, log_base, required, limits, found)
@@ -577,14 +577,3 @@ def merge_rejected(reader: pl.DataFrame, validation: pl.DataFrame) -> pl.DataFra
     return pl.concat([reader.cast(REJECTED_SCHEMA), validation.cast(REJECTED_SCHEMA)]).sort(
         "line", "stream", "reason"
     )
-
-
-def merge_params(params: Mapping[str, Any] | None) -> dict[str, Any]:
-    """``DEFAULTS`` updated with ``params`` (one level deep for the mapping keys)."""
-    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in DEFAULTS.items()}
-    for k, v in (params or {}).items():
-        if isinstance(v, Mapping) and isinstance(out.get(k), dict):
-            out[k] = {**out[k], **v}
-        else:
-            out[k] = v
-    return out
