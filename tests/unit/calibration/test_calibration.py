@@ -14,21 +14,25 @@ from sightline.calibration.magnetometer import (
     magnetometer_calibration,
 )
 from sightline.calibration.streams import calibrate_streams, time_grid
+from sightline.settings.calibration import Calibration
 
-PARAMS = {
-    "resample_hz": None,
-    "zero_phase": True,
-    "lowpass": {"enabled": True, "order": 4, "cutoff_hz": 25.0},
-    "highpass_gyro": {"enabled": False, "order": 4, "cutoff_hz": 0.001},
-    "magnetometer": {"reference": "mean_radius", "min_samples": 100, "min_radius_ratio": 0.2},
-    "gyro_bias": {
-        "source": "auto",
-        "still_window_s": 1.0,
-        "still_min_s": 2.0,
-        "still_gyro_std_rad_s": 0.02,
-        "still_acc_std_mps2": 0.1,
-    },
-}
+PARAMS = Calibration.from_mapping(
+    {
+        "resample_hz": None,
+        "zero_phase": True,
+        "lowpass": {"enabled": True, "order": 4, "cutoff_hz": 25.0},
+        "highpass_gyro": {"enabled": False, "order": 4, "cutoff_hz": 0.001},
+        "magnetometer": {"reference": "mean_radius", "min_samples": 100, "min_radius_ratio": 0.2},
+        "gyro_bias": {
+            "source": "auto",
+            "still_window_s": 1.0,
+            "still_min_s": 2.0,
+            "still_gyro_std_rad_s": 0.02,
+            "still_acc_std_mps2": 0.1,
+        },
+    }
+)
+FIT = PARAMS.magnetometer  # the ellipsoid-fit settings
 
 
 def sphere_points(n: int, radius: float, seed: int) -> np.ndarray:
@@ -93,7 +97,7 @@ def test_ellipsoid_fit_recovers_a_known_hard_and_soft_iron_distortion():
     np.testing.assert_allclose(
         np.sort(fit.radii), np.sort(50.0 * np.linalg.eigvalsh(soft)), rtol=2e-3
     )
-    cal = magnetometer_calibration(measured)
+    cal = magnetometer_calibration(measured, FIT.reference, FIT.min_radius_ratio)
     corrected = apply_mag_calibration(measured, cal["offset_uT"], cal["matrix"])
     norms = np.linalg.norm(corrected, axis=1)
     assert norms.std() / norms.mean() < 0.01  # back on a sphere
@@ -109,7 +113,11 @@ def test_ellipsoid_fit_rejects_a_sweep_without_coverage():
     flat = sphere_points(500, 50.0, seed=3)
     flat[:, 2] = 0.0  # all readings in one plane: the phone was only turned about one axis
     with pytest.raises(CalibrationError):
-        magnetometer_calibration(flat + np.random.default_rng(4).normal(scale=0.1, size=flat.shape))
+        magnetometer_calibration(
+            flat + np.random.default_rng(4).normal(scale=0.1, size=flat.shape),
+            FIT.reference,
+            FIT.min_radius_ratio,
+        )
     with pytest.raises(CalibrationError, match="at least 9"):
         fit_ellipsoid(np.ones((5, 3)))
 

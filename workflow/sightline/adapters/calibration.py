@@ -44,6 +44,7 @@ from sightline.calibration.streams import (
 from sightline.errors import LogError
 from sightline.provenance import write_json, write_parquet
 from sightline.report.tables import write_csv, write_html_page
+from sightline.settings.calibration import Calibration
 
 __all__ = ["calibration_input", "calibration_targets", "named_calibrations", "read_stream"]
 
@@ -55,6 +56,12 @@ def read_stream(path: str | Path, stream: str) -> tuple[np.ndarray, np.ndarray]:
     if missing:
         raise LogError(f"{path}: columns {missing} missing (expected {list(COLUMNS[stream])})")
     return df["t_s"].to_numpy().astype(float), df.select(COLUMNS[stream]).to_numpy().astype(float)
+
+
+def _section(params) -> tuple[Calibration, dict[str, Any]]:
+    """The rule's ``calibration`` section, typed, and as the plain mapping for provenance."""
+    cfg = Calibration.from_mapping(param(params, "calibration"), "calibration")
+    return cfg, {"calibration": cfg.to_dict()}
 
 
 def _write_page(page: Page, html: str | Path, png: str | Path) -> None:
@@ -95,9 +102,9 @@ def run_magnetometer(input, output, params, wildcards, log) -> None:
     """Rule ``calibrate_magnetometer``."""
     with stage_log(log, "calibrate_magnetometer") as logger:
         cal = wildcards.session
-        p = dict(param(params, "calibration"))
+        cfg, prov = _section(params)
         _, m = read_stream(input.mag, "mag")
-        m, result = sweep_calibration(m, p["magnetometer"], str(input.mag))
+        m, result = sweep_calibration(m, cfg.magnetometer, str(input.mag))
         result = {"session": cal, **result}
         logger.info(
             "session %s: offset %s uT, radii %s uT, rms residual %.3f uT",
@@ -106,7 +113,7 @@ def run_magnetometer(input, output, params, wildcards, log) -> None:
             np.round(result["radii_uT"], 2).tolist(),
             result["rms_residual_uT"],
         )
-        write_json(result, output.json, "calibrate_magnetometer", {"calibration": p}, [input.mag])
+        write_json(result, output.json, "calibrate_magnetometer", prov, [input.mag])
         table = magnetometer_table(result)
         write_csv(table, output.csv)
         point_cloud_figure(m, result, cal, output.png)
@@ -118,12 +125,12 @@ def run_gyroscope(input, output, params, wildcards, log) -> None:
     """Rule ``calibrate_gyroscope``."""
     with stage_log(log, "calibrate_gyroscope") as logger:
         cal = wildcards.session
-        p = dict(param(params, "calibration"))
+        cfg, prov = _section(params)
         t, g = read_stream(input.gyr, "gyr")
         ta, a = read_stream(input.acc, "acc")
         if len(t) < 2 or not np.isfinite(g).any():
             raise LogError(f"{input.gyr}: no gyroscope samples in the gyro_stationary session")
-        gyro = stationary_calibration(t, g, ta, a, p["gyro_bias"])
+        gyro = stationary_calibration(t, g, ta, a, cfg.gyro_bias)
         result = {"session": cal, **gyro.result}
         if not gyro.still_found:
             logger.warning("session %s: %s", cal, result["span_note"])
@@ -133,9 +140,7 @@ def run_gyroscope(input, output, params, wildcards, log) -> None:
             np.round(result["bias_rad_s"], 6).tolist(),
             tuple(result["span_s"]),
         )
-        write_json(
-            result, output.json, "calibrate_gyroscope", {"calibration": p}, [input.gyr, input.acc]
-        )
+        write_json(result, output.json, "calibrate_gyroscope", prov, [input.gyr, input.acc])
         table = gyroscope_table(result)
         write_csv(table, output.csv)
         gyro_figure(gyro, cal, output.png)
@@ -157,7 +162,7 @@ def _calibration_files(input) -> tuple[dict | None, dict | None, list[str]]:
 def run_calibrate(input, output, params, wildcards, log) -> None:
     """Rule ``calibrate``: one field observer's streams -> ``calibrated.parquet``."""
     with stage_log(log, "calibrate") as logger:
-        p = dict(param(params, "calibration"))
+        cfg, prov = _section(params)
         named = dict(param(params, "named") or {})
         problems = named.pop("problems", [])
         if problems:
@@ -172,10 +177,10 @@ def run_calibrate(input, output, params, wildcards, log) -> None:
             raise LogError(f"{input.mag}: no magnetometer samples; the pipeline needs a heading")
         mag_cal, gyro_cal, cal_paths = _calibration_files(input)
         inputs = [input.acc, input.gyr, input.mag, input.validation, *cal_paths]
-        cols, applied = calibrate_streams(acc, gyr, mag, p, mag_cal, gyro_cal)
+        cols, applied = calibrate_streams(acc, gyr, mag, cfg, mag_cal, gyro_cal)
         applied = applied_record(applied, wildcards.session, wildcards.observer, named)
         frame = calibrated_frame(cols)
-        prov = {"calibration": p, "calibration_sessions": named}
+        prov |= {"calibration_sessions": named}
         write_parquet(frame, output.calibrated, "calibrate", prov, inputs)
         write_json(applied, output.applied, "calibrate", prov, inputs)
         logger.info(

@@ -108,11 +108,13 @@ def orientation_errors(
 def prepare_input(trial: Trial, calibration: Mapping[str, Any]) -> dict[str, np.ndarray]:
     """The calibrate stage on a trial (NaN fill, grid, filters, still-span gyro bias)."""
     from sightline.calibration.streams import calibrate_streams
+    from sightline.settings.calibration import Calibration
 
     p = dict(copy.deepcopy(calibration))
     p["resample_hz"] = trial.fs_hz  # keep BROAD's own sample grid (truth is on it)
+    cfg = Calibration.from_mapping(p, "calibration")
     cols, applied = calibrate_streams(
-        (trial.t_s, trial.acc), (trial.t_s, trial.gyr), (trial.t_s, trial.mag), p
+        (trial.t_s, trial.acc), (trial.t_s, trial.gyr), (trial.t_s, trial.mag), cfg
     )
     if len(cols["t_s"]) != len(trial.t_s):
         raise SightlineError(

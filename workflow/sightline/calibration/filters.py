@@ -10,13 +10,13 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from sightline.calibration import CalibrationError
+from sightline.settings.calibration import Calibration
 
 F64 = NDArray[np.float64]
 
@@ -100,13 +100,8 @@ def apply_filter(x: F64, sos: F64, zero_phase: bool, what: str) -> F64:
     return sosfilt(sos, x, axis=0, zi=zi)[0]
 
 
-def enabled(section: Mapping[str, Any]) -> bool:
-    """Whether a filter section of the config is on (``enabled``, default true)."""
-    return bool(section.get("enabled", True))
-
-
 def prefilter(
-    out: dict[str, F64], params: Mapping[str, Any], fs_hz: float, has_gyro: bool
+    out: dict[str, F64], cfg: Calibration, fs_hz: float, has_gyro: bool
 ) -> dict[str, Any]:
     """The enabled Butterworth filters on the grid's streams, in place; what was applied.
 
@@ -114,26 +109,26 @@ def prefilter(
     ----------
     out : dict
         ``acc`` (m/s^2), ``mag`` (uT), ``gyr`` (rad/s), each (M, 3) on one grid.
-    params : mapping
+    cfg : Calibration
         The ``calibration`` config section (``zero_phase``, ``lowpass``, ``highpass_gyro``).
     fs_hz : float
         The grid's rate, Hz.
     has_gyro : bool
         False: the gyroscope (all NaN) is not filtered.
     """
-    zero_phase = bool(params.get("zero_phase", True))
-    lp = params.get("lowpass", {})
-    if enabled(lp):
-        sos = butterworth(lp["order"], lp["cutoff_hz"], fs_hz, "lowpass", "calibration.lowpass")
+    zero_phase = bool(cfg.zero_phase)
+    lp = cfg.lowpass
+    if lp.enabled:
+        sos = butterworth(lp.order, lp.cutoff_hz, fs_hz, "lowpass", "calibration.lowpass")
         for name in ("acc", "mag"):
             out[name] = apply_filter(out[name], sos, zero_phase, f"calibration.lowpass ({name})")
-    hp = params.get("highpass_gyro", {})
-    if enabled(hp) and has_gyro:
+    hp = cfg.highpass_gyro
+    if hp.enabled and has_gyro:
         what = "calibration.highpass_gyro"
-        sos = butterworth(hp["order"], hp["cutoff_hz"], fs_hz, "highpass", what)
+        sos = butterworth(hp.order, hp.cutoff_hz, fs_hz, "highpass", what)
         out["gyr"] = apply_filter(out["gyr"], sos, zero_phase, what)
     return {
         "zero_phase": zero_phase,
-        "lowpass_acc_mag": dict(lp) if enabled(lp) else None,
-        "highpass_gyro": dict(hp) if enabled(hp) and has_gyro else None,
+        "lowpass_acc_mag": lp.to_dict() if lp.enabled else None,
+        "highpass_gyro": hp.to_dict() if hp.enabled and has_gyro else None,
     }

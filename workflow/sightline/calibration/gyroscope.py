@@ -7,7 +7,6 @@ bias and noise there, :func:`integrated_drift_deg` the drift of Figures 4-10 / 4
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,21 +16,17 @@ from numpy.typing import NDArray
 from sightline.calibration import CalibrationError
 from sightline.calibration.filters import fill_nan_last_valid
 from sightline.report.prose import prose
+from sightline.settings.calibration import GyroBias
 
 F64 = NDArray[np.float64]
 
 
-def still_thresholds(gp: Mapping[str, Any]) -> tuple[float, float, float, float]:
+def still_thresholds(gp: GyroBias) -> tuple[float, float, float, float]:
     """``(window_s, min_duration_s, gyro_std_rad_s, acc_std_mps2)`` of ``calibration.gyro_bias``.
 
-    Defaults where a key is missing: 1 s, 2 s, 0.02 rad/s, 0.1 m/s^2.
+    The arguments of :func:`detect_still_span` after the data: s, s, rad/s, m/s^2.
     """
-    return (
-        gp.get("still_window_s", 1.0),
-        gp.get("still_min_s", 2.0),
-        gp.get("still_gyro_std_rad_s", 0.02),
-        gp.get("still_acc_std_mps2", 0.1),
-    )
+    return (gp.still_window_s, gp.still_min_s, gp.still_gyro_std_rad_s, gp.still_acc_std_mps2)
 
 
 def detect_still_span(
@@ -121,7 +116,7 @@ class StationaryGyro:
 
 
 def stationary_calibration(
-    t_s: F64, gyr: F64, t_acc_s: F64, acc: F64, gp: Mapping[str, Any]
+    t_s: F64, gyr: F64, t_acc_s: F64, acc: F64, gp: GyroBias
 ) -> StationaryGyro:
     """The ``calibrate_gyroscope`` stage: bias over the longest still span of a still log.
 
@@ -131,7 +126,7 @@ def stationary_calibration(
         The validated gyroscope.
     t_acc_s, acc : (K,) s, (K, 3) m/s^2
         The validated accelerometer (interpolated onto the gyroscope's stamps).
-    gp : mapping
+    gp : GyroBias
         The ``calibration.gyro_bias`` config section (still-span thresholds).
     """
     g, n_filled = fill_nan_last_valid(gyr)

@@ -8,7 +8,6 @@ Figures 4-1..4-8); :func:`apply_mag_calibration` applies it; :func:`sweep_calibr
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,6 +16,7 @@ from numpy.typing import NDArray
 
 from sightline.calibration import CalibrationError
 from sightline.calibration.filters import fill_nan_last_valid
+from sightline.settings.calibration import MagnetometerFit
 
 F64 = NDArray[np.float64]
 
@@ -80,7 +80,7 @@ def fit_ellipsoid(points: F64) -> EllipsoidFit:
 
 
 def magnetometer_calibration(
-    mag_uT: F64, reference: str = "mean_radius", min_radius_ratio: float = 0.2
+    mag_uT: F64, reference: str, min_radius_ratio: float
 ) -> dict[str, Any]:
     """Hard- and soft-iron calibration of a magnetometer sweep (report Section 4.1).
 
@@ -88,7 +88,9 @@ def magnetometer_calibration(
     ``W = V diag(r_ref / r) V^T`` (the scaling matrix from the radii times the transformation
     from the eigenvectors, applied in the eigenvector frame and rotated back so that the axes
     are not permuted). ``r_ref`` is the geometric mean radius (``reference: mean_radius``;
-    the field strength is preserved) or 1 (``unit``).
+    the field strength is preserved) or 1 (``unit``). A fit whose smallest / largest radius
+    is below ``min_radius_ratio`` (the sweep's coverage) is refused. Both come from the
+    ``calibration.magnetometer`` section (:class:`~sightline.settings.calibration.MagnetometerFit`).
 
     Returns a JSON-ready mapping: offset, matrix, centre, radii, eigenvectors, residuals and
     the before / offset-only / fully-calibrated per-axis mean and range (Figs 4-2, 4-6, 4-8).
@@ -139,16 +141,14 @@ def apply_mag_calibration(mag_uT: F64, offset_uT: F64, matrix: F64) -> F64:
     return (np.asarray(mag_uT, float) - np.asarray(offset_uT, float)) @ np.asarray(matrix, float).T
 
 
-def sweep_calibration(
-    mag_uT: F64, params: Mapping[str, Any], source: str
-) -> tuple[F64, dict[str, Any]]:
+def sweep_calibration(mag_uT: F64, cfg: MagnetometerFit, source: str) -> tuple[F64, dict[str, Any]]:
     """The ``calibrate_magnetometer`` stage on a sweep's validated magnetometer (N, 3), uT.
 
     NaN readings are filled with the last valid value first.
 
     Parameters
     ----------
-    params : mapping
+    cfg : MagnetometerFit
         The ``calibration.magnetometer`` config section (``min_samples``, ``reference``,
         ``min_radius_ratio``).
     source : str
@@ -166,10 +166,10 @@ def sweep_calibration(
         Fewer than ``min_samples`` samples, or a fit that fails.
     """
     m, n_filled = fill_nan_last_valid(mag_uT)
-    if len(m) < params["min_samples"]:
+    if len(m) < cfg.min_samples:
         raise CalibrationError(
             f"{source}: {len(m)} magnetometer samples, calibration.magnetometer.min_samples "
-            f"is {params['min_samples']}"
+            f"is {cfg.min_samples}"
         )
-    result = magnetometer_calibration(m, params["reference"], params["min_radius_ratio"])
+    result = magnetometer_calibration(m, cfg.reference, cfg.min_radius_ratio)
     return m, {"nan_filled": n_filled, **result}

@@ -21,6 +21,7 @@ from sightline.calibration.filters import fill_nan_last_valid, prefilter
 from sightline.calibration.gyroscope import detect_still_span, gyro_bias, still_thresholds
 from sightline.calibration.magnetometer import apply_mag_calibration
 from sightline.io.canonical import REQUIRED_VALUES
+from sightline.settings.calibration import Calibration
 
 F64 = NDArray[np.float64]
 
@@ -122,14 +123,14 @@ def calibrate_streams(
     acc: Stream,
     gyr: Stream | None,
     mag: Stream,
-    params: Mapping[str, Any],
+    cfg: Calibration,
     mag_cal: Mapping[str, Any] | None = None,
     gyro_cal: Mapping[str, Any] | None = None,
 ) -> tuple[dict[str, F64], dict[str, Any]]:
     """The calibrate stage for one observer: NaN fill, grid, filters, calibrations.
 
     Order: NaN correction per stream, linear resampling of all streams onto one uniform grid
-    (``resample_hz``, default the accelerometer's median rate), magnetometer hard/soft-iron
+    (``resample_hz``; None: the accelerometer's median rate), magnetometer hard/soft-iron
     correction, gyroscope bias subtraction, then the Butterworth filters (the gyroscope's
     high-pass after the bias so that the bias is not removed twice).
 
@@ -139,7 +140,7 @@ def calibrate_streams(
         Validated accelerometer (m/s^2) and magnetometer (uT) streams.
     gyr : (t_s, values) or None
         Validated gyroscope (rad/s); ``None`` or empty when the phone has none.
-    params : mapping
+    cfg : Calibration
         The ``calibration`` config section.
     mag_cal : mapping, optional
         ``mag_calibration.json`` of the session's magnetometer calibration (offset, matrix).
@@ -156,22 +157,22 @@ def calibrate_streams(
     has_gyro = gyr is not None and len(gyr[0]) >= 2 and np.isfinite(gyr[1]).any()
     applied: dict[str, Any] = {"gyro_present": bool(has_gyro)}
     filled = _filled({"acc": acc, "mag": mag} | ({"gyr": gyr} if has_gyro else {}), applied)
-    rate = float(params.get("resample_hz") or applied["rates_hz"]["acc"])
+    rate = float(cfg.resample_hz or applied["rates_hz"]["acc"])
     grid = time_grid([t[0] for t, _ in filled.values()], [t[-1] for t, _ in filled.values()], rate)
     applied["grid"] = {"rate_hz": rate, "t0_s": float(grid[0]), "n": int(len(grid))}
     out = {"t_s": grid} | {name: resample(t, x, grid) for name, (t, x) in filled.items()}
     if not has_gyro:
         out["gyr"] = np.full((len(grid), 3), np.nan)
     applied["magnetometer"] = _magnetometer_applied(out, mag_cal)
-    gp = params.get("gyro_bias", {})
+    gp = cfg.gyro_bias
     gyr_still = out["gyr"] if has_gyro else None
     still = detect_still_span(grid, out["acc"], gyr_still, *still_thresholds(gp))
     applied["still_span_s"] = list(still) if still else None
     if has_gyro:
-        applied["gyroscope"] = _gyro_bias_applied(out, still, gyro_cal, gp.get("source", "auto"))
+        applied["gyroscope"] = _gyro_bias_applied(out, still, gyro_cal, gp.source)
     else:
         applied["gyroscope"] = {"source": None, "note": "the log has no gyroscope"}
-    applied["filters"] = prefilter(out, params, rate, has_gyro)
+    applied["filters"] = prefilter(out, cfg, rate, has_gyro)
     return out, applied
 
 
