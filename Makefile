@@ -19,10 +19,10 @@ $(BIN)/snakemake: uv.lock pyproject.toml
 env: $(BIN)/snakemake
 
 run: env
-	$(BIN)/snakemake --cores $(CORES)
+	$(BIN)/sightline run --cores $(CORES)
 
 dryrun: env
-	$(BIN)/snakemake --cores $(CORES) --dry-run
+	$(BIN)/sightline run --cores $(CORES) --dry-run
 
 test: env
 	$(BIN)/python -m pytest -n 2 --dist loadgroup

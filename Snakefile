@@ -35,3 +35,8 @@ include: "workflow/rules/field.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/benchmarks.smk"
 include: "workflow/rules/report.smk"
+
+
+onsuccess:
+    # one line per failed session; exit status 3 says that some sessions failed (docs/reliability.md)
+    report_failed_sessions()

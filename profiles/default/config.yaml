@@ -6,3 +6,5 @@ keep-going: true
 # force-use-threads: run the thin `run:` jobs in threads of one process instead of starting a
 # new interpreter (and re-parsing the workflow) per job; ~10x faster for this workflow.
 force-use-threads: true
+# rerun-incomplete: a run that was killed left half-written outputs; re-make them.
+rerun-incomplete: true

@@ -42,3 +42,14 @@ def simulated_sessions():
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
     return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+
+
+def report_failed_sessions():
+    """Print one line per failed session of the field summary; exit 3 when there is one."""
+    from sightline.failures import failure_lines
+
+    lines = failure_lines(f"{REPORTS}/field_tests/summary.csv")
+    for line in lines:
+        print(line)
+    if lines:
+        raise SystemExit(3)

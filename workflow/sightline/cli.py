@@ -17,6 +17,7 @@ COMMANDS = {
     "validate": "read and validate sensor logs or session folders, print a summary per stream",
     "simulate": "write a simulated session folder (logs + session.yaml) and its truth file",
     "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
+    "run": "run the pipeline here: one run at a time, recovers a killed run, lists failed sessions",
     "config-schema": "print, write or check the config schema generated from the settings",
 }
 
@@ -35,9 +36,14 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        # a command with PASSTHROUGH = True (``run``) hands unknown arguments on (to snakemake)
+        if extra and not getattr(args._module, "PASSTHROUGH", False):
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
         return int(exc.code or 0)
+    if getattr(args._module, "PASSTHROUGH", False):
+        args.passthrough = list(extra)
     return int(args._module.run(args))
 
 

@@ -1,4 +1,4 @@
-"""Provenance of stage artifacts: parameters, input checksums and package version.
+"""Provenance of stage artifacts: parameters, input checksums, package version and code.
 
 Every artifact the pipeline writes records what produced it, from what, with which
 parameters. Parquet artifacts carry it in the file's key/value metadata under the key
@@ -19,6 +19,7 @@ import polars as pl
 import pyarrow.parquet as pq
 
 from sightline import __version__
+from sightline.codehash import CURRENT_CODE
 
 METADATA_KEY = b"sightline"
 
@@ -66,12 +67,15 @@ def provenance_record(
     Returns
     -------
     dict
-        ``{"stage", "package", "version", "params", "inputs": {path: sha256}}``.
+        ``{"stage", "package", "version", "code": {module path: sha256}, "params",
+        "inputs": {path: sha256}}``; ``code`` lists the package modules the stage runs
+        (:mod:`sightline.codehash`).
     """
     return {
         "stage": stage,
         "package": "sightline",
         "version": __version__,
+        "code": dict(CURRENT_CODE.get()),
         "params": _jsonable(dict(params or {})),
         "inputs": {str(p): sha256_file(p) for p in sorted(str(p) for p in inputs)},
     }

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import gzip
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -116,8 +117,54 @@ def test_bundle_is_small():
     assert size < 30e6
 
 
+def _text(path: Path) -> str:
+    data = path.read_bytes()
+    return (gzip.decompress(data) if path.suffix == ".gz" else data).decode("utf-8")
+
+
+def _same_number(a: str, b: str) -> bool:
+    """Equal text, or two decimal numbers that differ by at most one unit in the last digit."""
+    if a == b:
+        return True
+    try:
+        x, y = float(a), float(b)
+    except ValueError:
+        return False
+    digits = max(len(s.partition(".")[2].partition("e")[0]) for s in (a, b))
+    return abs(x - y) <= 1.01 * 10.0**-digits + 1e-12 * max(abs(x), abs(y))
+
+
+def _assert_same_log(fresh: Path, committed: Path) -> None:
+    """Same lines and fields; numbers may differ in the last printed digit (floating point
+    differs in the last bit between x86-64 machines: vectorised sin/cos, FMA), nothing else."""
+    if fresh.read_bytes() == committed.read_bytes():
+        return  # the usual case on any machine
+    a, b = _text(fresh).splitlines(), _text(committed).splitlines()
+    assert len(a) == len(b), fresh.name
+    for n, (la, lb) in enumerate(zip(a, b, strict=True), 1):
+        fa, fb = re.split(r"[\t,]", la), re.split(r"[\t,]", lb)
+        assert len(fa) == len(fb) and all(map(_same_number, fa, fb)), f"{fresh.name}:{n}"
+
+
+def _assert_close_json(fresh, committed, where="") -> None:
+    if isinstance(committed, dict):
+        assert isinstance(fresh, dict) and sorted(fresh) == sorted(committed), where
+        for k in committed:
+            _assert_close_json(fresh[k], committed[k], f"{where}.{k}")
+    elif isinstance(committed, list):
+        assert isinstance(fresh, list) and len(fresh) == len(committed), where
+        for i, (x, y) in enumerate(zip(fresh, committed, strict=True)):
+            _assert_close_json(x, y, f"{where}[{i}]")
+    elif isinstance(committed, float):
+        assert fresh == pytest.approx(committed, rel=1e-9, abs=1e-9), where
+    else:
+        assert fresh == committed, where
+
+
 @pytest.mark.parametrize("sid", ["gps_static_marker_2", "wachusett_90_user"])
 def test_regeneration_reproduces_the_committed_bundle(tmp_path, monkeypatch, sid):
+    """Regeneration gives the committed bundle: byte for byte on the machine that made it; on
+    any other x86-64 machine, the same files up to the last printed digit (truth: 1e-9)."""
     monkeypatch.chdir(REPO)
     parser = argparse.ArgumentParser()
     simulate_bundle.add_arguments(parser)
@@ -128,6 +175,29 @@ def test_regeneration_reproduces_the_committed_bundle(tmp_path, monkeypatch, sid
     fresh = sorted(p.name for p in (tmp_path / "raw" / sid).iterdir())
     assert fresh == sorted(p.name for p in (RAW / sid).iterdir())
     for name in fresh:
-        assert (tmp_path / "raw" / sid / name).read_bytes() == (RAW / sid / name).read_bytes(), name
-    committed = (REPO / "data" / "truth" / f"{sid}.json").read_bytes()
-    assert (tmp_path / "truth" / f"{sid}.json").read_bytes() == committed
+        _assert_same_log(tmp_path / "raw" / sid / name, RAW / sid / name)
+    committed = json.loads((REPO / "data" / "truth" / f"{sid}.json").read_text())
+    regenerated = json.loads((tmp_path / "truth" / f"{sid}.json").read_text())
+    # the code fingerprint names the simulator's sources: it changes with any edit to them
+    for truth in (committed, regenerated):
+        truth["provenance"].pop("code", None)
+    _assert_close_json(regenerated, committed)
+
+
+def test_regeneration_is_byte_identical_on_one_machine(tmp_path, monkeypatch):
+    """Two regenerations on the same machine give the same bytes (logs and truth)."""
+    monkeypatch.chdir(REPO)
+    sid = "gps_static_marker_2"
+    outs = []
+    for k in range(2):
+        parser = argparse.ArgumentParser()
+        simulate_bundle.add_arguments(parser)
+        out = tmp_path / f"run{k}"
+        args = parser.parse_args(
+            [str(out / "raw"), "--truth-dir", str(out / "truth"), "--only", sid]
+        )
+        assert simulate_bundle.run(args) == 0
+        outs.append(out)
+    for p in sorted(outs[0].rglob("*")):
+        if p.is_file():
+            assert p.read_bytes() == (outs[1] / p.relative_to(outs[0])).read_bytes(), p.name

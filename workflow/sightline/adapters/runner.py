@@ -1,0 +1,130 @@
+"""How a rule's ``run:`` block calls its adapter: lazily, with its code, failures as data.
+
+Every rule's ``run:`` block is one call of :func:`run_stage` with the adapter function's
+dotted name. The adapter module is imported only when the job runs (planning the DAG imports
+no numerical library), the rule's code fingerprint (``params.code``) becomes the ``code`` key
+of every artifact's provenance, and for the stages of one session a failure is data: an input
+that is a failure record, or an exception in the adapter, makes every output of the job a
+failure record (:mod:`sightline.failures`) and the job succeeds, so the other sessions, the
+summary and the index are still built in the same run.
+"""
+
+from __future__ import annotations
+
+import importlib
+import logging
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from sightline import failures
+from sightline.codehash import CURRENT_CODE
+
+
+def adapter(target: str) -> Callable[..., Any]:
+    """The adapter function named ``"package.module:function"`` (imported now)."""
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def _files(named: Any) -> list[str]:
+    out: list[str] = []
+    for item in list(named or []):
+        if isinstance(item, str | Path):
+            out.append(str(item))
+        else:
+            out.extend(str(p) for p in item)
+    return out
+
+
+def _log(log: Sequence[str], stage: str, level: int, message: str) -> None:
+    if not log:
+        return
+    Path(log[0]).parent.mkdir(parents=True, exist_ok=True)
+    with open(log[0], "a", encoding="utf-8") as fh:
+        fh.write(f"{logging.getLevelName(level)} sightline.{stage}: {message}\n")
+
+
+def _provenance(stage: str, inputs: list[str]) -> dict[str, Any]:
+    from sightline.provenance import provenance_record
+
+    return provenance_record(stage, {}, sorted(p for p in inputs if Path(p).is_file()))
+
+
+def record_failure(
+    stage: str,
+    output: Any,
+    failure: dict[str, Any],
+    inputs: list[str],
+) -> None:
+    """Write ``failure`` as every output file of the job (removing any partial result)."""
+    prov = _provenance(stage, inputs)
+    for path in _files(output):
+        p = Path(path)
+        if p.is_file():
+            p.unlink()
+        failures.write(p, failure, prov)
+
+
+def run_stage(
+    target: str,
+    stage: str,
+    input: Any,
+    output: Any,
+    params: Any,
+    wildcards: Any,
+    log: Sequence[str],
+    session: str | None = None,
+) -> None:
+    """Run one job: the adapter ``target`` with the rule's objects.
+
+    Parameters
+    ----------
+    target : str
+        ``"sightline.adapters.<family>.<module>:<function>"``.
+    stage : str
+        The rule's name (recorded in failure records and provenance).
+    input, output, params, wildcards, log
+        Snakemake's objects for the job, passed on to the adapter (``wildcards`` only when
+        the adapter takes it: jobs without wildcards pass ``None``).
+    session : str, optional
+        The session of a per-session stage: failures become failure records. Without it an
+        exception fails the job as usual.
+    """
+    code = dict(getattr(params, "code", None) or {})
+    inputs = _files(input)
+    token = CURRENT_CODE.set(code)
+    try:
+        if session is not None:
+            upstream = failures.first_failure(inputs)
+            if upstream is not None:
+                path, failure = upstream
+                failure = {**failure, "session": session, "upstream": path}
+                _log(log, stage, logging.WARNING, f"not run: {path} is a failure record "
+                     f"({failure['failed_stage']}: {failure['error']})")  # fmt: skip
+                record_failure(stage, output, failure, inputs)
+                return
+        fn = adapter(target)
+        args = (input, output, params, wildcards, log) if wildcards is not None else (
+            input, output, params, log)  # fmt: skip
+        if session is None:
+            fn(*args)
+            return
+        try:
+            fn(*args)
+        except Exception as exc:  # any failure of one session is that session's result
+            detail = "" if isinstance(exc, _user_errors()) else f" ({type(exc).__name__})"
+            failure = failures.record(stage, f"{exc}{detail}", session)
+            _log(log, stage, logging.ERROR, f"failed: {failure['error']}")
+            if not isinstance(exc, _user_errors()):
+                _log(log, stage, logging.ERROR, traceback.format_exc())
+            record_failure(stage, output, failure, inputs)
+    finally:
+        CURRENT_CODE.reset(token)
+
+
+def _user_errors() -> tuple[type[Exception], ...]:
+    from sightline.errors import SightlineError
+
+    return (SightlineError,)

@@ -1,0 +1,204 @@
+"""Failure records: a session stage that fails writes its failure as its artifacts.
+
+A per-session stage that cannot produce its results (a log that cannot be read, no overlap
+between the observers' clocks, a calibration session that failed, ...) does not stop the run:
+every output file of the job is written as a *failure record* that says which stage failed and
+why, and the job succeeds. A stage whose input is a failure record does not run; it writes
+failure records naming the same failed stage. The summary and the index read them, so one bad
+session never freezes the others' results, and Snakemake still knows what is up to date: the
+next run retries the failed stage when its inputs, parameters or code change.
+
+Each file type carries the record in its own way:
+
+* ``.json``: ``{"failure": {...}, "provenance": {...}}``;
+* ``.parquet``: an empty table whose key/value metadata has the record under ``sightline_failure``;
+* ``.csv``: the columns ``status, failed_stage, error`` and one row;
+* ``.html``: a page stating the failure, with the record in a ``<meta>`` element;
+* anything else (figures): a text file starting with :data:`TEXT_MARKER`.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+PARQUET_KEY = b"sightline_failure"
+CSV_HEADER = "status,failed_stage,error"
+HTML_META = "sightline-failure"
+TEXT_MARKER = "SIGHTLINE FAILURE RECORD\n"
+
+
+def record(stage: str, error: str, session: str | None = None, **extra: Any) -> dict[str, Any]:
+    """A failure record: the stage that failed, the message, the session and any detail."""
+    out = {"status": "failed", "failed_stage": stage, "error": error}
+    if session is not None:
+        out["session"] = session
+    return {**out, **{k: v for k, v in extra.items() if v is not None}}
+
+
+def write(path: str | Path, failure: Mapping[str, Any], provenance: Mapping[str, Any]) -> Path:
+    """Write ``failure`` as the artifact ``path`` (its format chosen by the suffix)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    failure = dict(failure)
+    if path.suffix == ".json":
+        body = {"failure": failure, "provenance": dict(provenance)}
+        path.write_text(json.dumps(body, indent=2, sort_keys=True) + "\n")
+    elif path.suffix == ".parquet":
+        _write_parquet(path, failure, provenance)
+    elif path.suffix == ".csv":
+        path.write_text(CSV_HEADER + "\n" + _csv_row(failure) + "\n")
+    elif path.suffix == ".html":
+        path.write_text(_html_page(failure))
+    else:
+        path.write_text(TEXT_MARKER + json.dumps(failure, indent=2, sort_keys=True) + "\n")
+    return path
+
+
+def _write_parquet(path: Path, failure: Mapping[str, Any], provenance: Mapping[str, Any]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    meta = {
+        PARQUET_KEY: json.dumps(failure, sort_keys=True).encode(),
+        b"sightline": json.dumps(dict(provenance), sort_keys=True).encode(),
+    }
+    table = pa.table({"failed_stage": pa.array([], pa.string())}).replace_schema_metadata(meta)
+    pq.write_table(table, path, compression="zstd")
+
+
+def _csv_row(failure: Mapping[str, Any]) -> str:
+    cells = [failure.get("status", "failed"), failure.get("failed_stage", ""), failure["error"]]
+    return ",".join(_csv_cell(str(c)) for c in cells)
+
+
+def _csv_cell(text: str) -> str:
+    # RFC 4180 quoting; a leading =, +, - or @ is prefixed with ' so that a spreadsheet shows
+    # the text instead of running it as a formula
+    if text[:1] in ("=", "+", "-", "@"):
+        text = "'" + text
+    if any(c in text for c in ',"\n\r'):
+        text = '"' + text.replace('"', '""') + '"'
+    return text
+
+
+def _html_page(failure: Mapping[str, Any]) -> str:
+    stage = html.escape(str(failure.get("failed_stage", "")))
+    error = html.escape(str(failure["error"]))
+    session = html.escape(str(failure.get("session", "")))
+    meta = html.escape(json.dumps(failure, sort_keys=True), quote=True)
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f'<meta name="{HTML_META}" content="{meta}"><title>Failed: {session}</title></head>\n'
+        f"<body><h1>Session {session}: failed at stage {stage}</h1>\n"
+        f"<p>{error}</p>\n<p>This page stands in for the stage's report. The next run "
+        "retries the stage when its inputs, parameters or code change.</p></body></html>\n"
+    )
+
+
+def read(path: str | Path) -> dict[str, Any] | None:
+    """The failure record an artifact carries, or ``None`` for a normal artifact."""
+    path = Path(path)
+    try:
+        if path.is_dir() or not path.exists():
+            return None
+        if path.suffix == ".json":
+            return _read_json(path)
+        if path.suffix == ".parquet":
+            return _read_parquet(path)
+        with open(path, "rb") as fh:
+            head = fh.read(4096).decode("utf-8", errors="replace")
+    except OSError:
+        return None
+    if path.suffix == ".csv":
+        return _read_csv(path) if head.startswith(CSV_HEADER + "\n") else None
+    if path.suffix == ".html":
+        return _read_html(head)
+    if head.startswith(TEXT_MARKER):
+        return json.loads(path.read_text()[len(TEXT_MARKER) :])
+    return None
+
+
+def _read_json(path: Path) -> dict[str, Any] | None:
+    try:
+        body = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError):
+        return None
+    failure = body.get("failure") if isinstance(body, dict) else None
+    return dict(failure) if isinstance(failure, dict) else None
+
+
+def _read_parquet(path: Path) -> dict[str, Any] | None:
+    import pyarrow.parquet as pq
+
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except Exception:  # not a Parquet file: not a failure record either
+        return None
+    raw = meta.get(PARQUET_KEY)
+    return json.loads(raw) if raw else None
+
+
+def _read_csv(path: Path) -> dict[str, Any]:
+    import csv
+
+    with open(path, newline="", encoding="utf-8") as fh:
+        row = next(csv.DictReader(fh))
+    error = row.get("error", "")
+    return {
+        "status": row.get("status", "failed"),
+        "failed_stage": row["failed_stage"],
+        "error": error,
+    }
+
+
+def _read_html(head: str) -> dict[str, Any] | None:
+    marker = f'<meta name="{HTML_META}" content="'
+    start = head.find(marker)
+    if start < 0:
+        return None
+    end = head.find('"', start + len(marker))
+    return json.loads(html.unescape(head[start + len(marker) : end]))
+
+
+def first_failure(paths: Iterable[str | Path]) -> tuple[str, dict[str, Any]] | None:
+    """The first of ``paths`` that is a failure record, with its record; else ``None``."""
+    for p in paths:
+        failure = read(p)
+        if failure is not None:
+            return str(p), failure
+    return None
+
+
+def failed_sessions(summary_csv: str | Path) -> list[dict[str, str]]:
+    """The failed sessions listed in ``reports/field_tests/summary.csv`` (one per session).
+
+    Returns ``[{"session", "failed_stage", "error"}]`` sorted by session; empty when the file
+    does not exist.
+    """
+    import csv
+
+    path = Path(summary_csv)
+    if not path.is_file():
+        return []
+    out: dict[str, dict[str, str]] = {}
+    with open(path, newline="", encoding="utf-8") as fh:
+        for row in csv.DictReader(fh):
+            if row.get("status") == "failed" and row.get("session") not in out:
+                out[row["session"]] = {
+                    "session": row["session"],
+                    "failed_stage": row.get("failed_stage") or "",
+                    "error": row.get("error") or "",
+                }
+    return [out[s] for s in sorted(out)]
+
+
+def failure_lines(summary_csv: str | Path) -> list[str]:
+    """One line per failed session, for the end of a run."""
+    return [
+        f"FAILED session {f['session']} at stage {f['failed_stage']}: {f['error']}"
+        for f in failed_sessions(summary_csv)
+    ]
