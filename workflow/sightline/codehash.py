@@ -26,7 +26,7 @@ DATA_SUFFIXES = (".yaml", ".yml", ".json")
 
 #: The code fingerprint of the job running in this thread (set by the adapter runner; the
 #: provenance record of every artifact the job writes carries it under ``code``).
-CURRENT_CODE: ContextVar[dict[str, str]] = ContextVar("sightline_code", default={})
+CURRENT_CODE: ContextVar[tuple[tuple[str, str], ...]] = ContextVar("sightline_code", default=())
 
 
 def module_file(name: str) -> Path | None:

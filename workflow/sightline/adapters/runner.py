@@ -94,7 +94,7 @@ def run_stage(
     """
     code = dict(getattr(params, "code", None) or {})
     inputs = _files(input)
-    token = CURRENT_CODE.set(code)
+    token = CURRENT_CODE.set(tuple(sorted(code.items())))
     try:
         if session is not None:
             upstream = failures.first_failure(inputs)
