@@ -5,6 +5,10 @@
 * the index page is built (with a copy of the Snakefile that includes only the studies, field
   and report rule files, on a small configuration: tiny studies and no sessions, so the test
   does not run the whole pipeline) and is up to date after;
+* sessions that fail at every kind of stage (and folders that are not sessions) are results:
+  the same run builds the summary, the overview and the index, lists each failed session with
+  its stage and error, prints one line per failed session and exits with status 3; a field
+  test whose every epoch is excluded is ``no_solution`` with the counts of why;
 * ``snakemake --lint`` of the whole workflow (every rule file) has no findings.
 """
 
@@ -18,12 +22,48 @@ from pathlib import Path
 import polars as pl
 import pytest
 import yaml
-from support import tiny_studies
+from support import TEST_DATA, tiny_studies
+
+from sightline import failures
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 
 COPIED = ("Snakefile", "workflow", "config", "data", "raw")
-MINI_INCLUDES = ("common.smk", "studies.smk", "field.smk", "report.smk")
+MINI_INCLUDES = (
+    "common.smk",
+    "sessions.smk",
+    "io.smk",
+    "validation.smk",
+    "calibration.smk",
+    "fusion.smk",
+    "studies.smk",
+    "field.smk",
+    "report.smk",
+)
+LOG = TEST_DATA / "sensorfusion" / "no_gyro.txt"  # 1.3 s of ACC, MAG, GPS: cheap to run
+FIELD = (
+    "kind: field_test\ndate: '2018-08-20'\n"
+    "observers:\n  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
+    "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
+)
+#: session -> (session.yaml, {file: bytes}, expected failed_stage or None, text in the error)
+DAMAGED = {
+    "same_log": (FIELD.format(a="A.txt", b="A.txt"), {"A.txt": "log"}, None, ""),
+    "badyaml": ("kind: field_tset\nlog: x.txt\n", {"x.txt": "log"}, "check_session", "kind"),
+    "my.test": (FIELD.format(a="A.txt", b="B.txt"), {"A.txt": "log", "B.txt": "log"},
+                "check_session", "letters, digits"),
+    "empty_log": (FIELD.format(a="A.txt", b="B.txt"), {"A.txt": b"", "B.txt": "log"},
+                  "ingest", "A.txt"),
+    "random_bytes": (FIELD.format(a="A.txt", b="B.txt"),
+                     {"A.txt": "log", "B.txt": bytes(range(256)) * 20}, "ingest", "B.txt"),
+    "cut_gz": (FIELD.format(a="A.txt.gz", b="B.txt"), {"A.txt.gz": "cut", "B.txt": "log"},
+               "ingest", "gzip"),
+    "window_out": (FIELD.format(a="A.txt", b="B.txt") + "window_s: [5000, 6000]\n",
+                   {"A.txt": "log", "B.txt": "log"}, "validate", "window_s"),
+    "missing_cal": (FIELD.format(a="A.txt", b="B.txt") + "calibration: {magnetometer: nope}\n",
+                    {"A.txt": "log", "B.txt": "log"}, "calibrate", "nope"),
+}  # fmt: skip
+
 VALIDATION = "reports/validation"
 ZERO_ERROR_TARGETS = [
     f"{VALIDATION}/zero_error_2d.csv",
@@ -55,11 +95,24 @@ def workdir(tmp_path_factory, repo_root: Path) -> Path:
         if not ln.startswith("include:") or any(name in ln for name in MINI_INCLUDES)
     ]
     (dst / "Snakefile.zero_error").write_text("".join(keep))
-    # the small configuration: tiny studies, and a raw folder without sessions
-    (dst / "raw_none").mkdir()
-    mini = {"studies": tiny_studies(), "paths": {"raw_dir": "raw_none"}}
+    # the small configuration: tiny studies, and a raw folder of damaged sessions
+    _damaged_sessions(dst / "raw_mini")
+    mini = {"studies": tiny_studies(), "paths": {"raw_dir": "raw_mini"}}
     (dst / "config" / "mini.yaml").write_text(yaml.safe_dump(mini))
     return dst
+
+
+def _damaged_sessions(raw: Path) -> None:
+    """The sessions of :data:`DAMAGED` under ``raw``."""
+    import gzip
+
+    text = LOG.read_bytes()
+    content = {"log": text, "cut": gzip.compress(text, mtime=0)[:300]}
+    for name, (spec, files, _, _) in DAMAGED.items():
+        (raw / name).mkdir(parents=True)
+        (raw / name / "session.yaml").write_text(spec)
+        for fname, data in files.items():
+            (raw / name / fname).write_bytes(content[data] if isinstance(data, str) else data)
 
 
 def snakemake(workdir: Path, *args: str, timeout: int = 600) -> subprocess.CompletedProcess:
@@ -72,9 +125,10 @@ def snakemake(workdir: Path, *args: str, timeout: int = 600) -> subprocess.Compl
     )
 
 
-def check(proc: subprocess.CompletedProcess) -> str:
+def check(proc: subprocess.CompletedProcess, status: int = 3) -> str:
+    """The output of a run that completed; ``status`` 3: some sessions failed (as planned)."""
     out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out[-4000:]
+    assert proc.returncode == status, out[-4000:]
     return out
 
 
@@ -83,7 +137,8 @@ MINI = ("-s", "Snakefile.zero_error", "--cores", "1", "--configfile", "config/mi
 
 @pytest.fixture(scope="module")
 def built(workdir: Path) -> str:
-    """Build the zero-error reports and the index (the reduced Snakefile's `rule all`)."""
+    """Build the zero-error reports, the damaged sessions' results and the index (the reduced
+    Snakefile's `rule all`)."""
     return check(snakemake(workdir, *MINI))
 
 
@@ -114,12 +169,47 @@ def test_index_lists_the_reports(workdir, built):
 
 
 def test_second_run_has_nothing_to_do(workdir, built):
-    assert NOTHING in check(snakemake(workdir, *MINI))
+    assert NOTHING in check(snakemake(workdir, *MINI), status=0)  # no job: no onsuccess
     # the real Snakefile (every rule file) sees the same zero-error outputs as up to date
-    assert NOTHING in check(snakemake(workdir, "--cores", "1", "--dry-run", *ZERO_ERROR_TARGETS))
+    dry = snakemake(workdir, "--cores", "1", "--dry-run", *ZERO_ERROR_TARGETS)
+    assert NOTHING in check(dry, status=0)
 
 
 def test_whole_workflow_lint(workdir):
     lint = snakemake(workdir, "--lint")
     out = lint.stdout + lint.stderr
     assert lint.returncode == 0 and "Lints for" not in out, out[-6000:]
+
+
+def test_failed_sessions_are_results(workdir, built):
+    """Every damaged session is a row of the summary (stage, error) and a line of the run's
+    output; the summary, the overview and the index were built in the same run."""
+    summary = pl.read_csv(workdir / "reports/field_tests/summary.csv", infer_schema_length=None)
+    for name, (_, _, stage, text) in DAMAGED.items():
+        rows = summary.filter(pl.col("session") == name)
+        assert rows.height >= 1, name
+        if stage is None:
+            continue
+        row = rows.row(0, named=True)
+        assert (row["status"], row["failed_stage"]) == ("failed", stage), row
+        assert text in row["error"], row
+        assert f"FAILED session {name} at stage {stage}:" in built, name
+    assert (workdir / "reports/field_tests/overview.png").stat().st_size > 0
+    index = (workdir / "reports/index.html").read_text()
+    assert "Sessions that could not be used" in index
+    for name, (_, _, stage, _) in DAMAGED.items():
+        assert stage is None or f"<code>{name}</code>: {stage}:" in index, name
+    # the failed stage's outputs are failure records: the next run retries them only when
+    # their inputs, parameters or code change
+    record = failures.read(workdir / "intermediate/cut_gz/A/streams/acc.parquet")
+    assert record["failed_stage"] == "ingest" and record["session"] == "cut_gz"
+
+
+def test_no_solution_is_not_ok(workdir, built):
+    """Both observers naming the same log: every epoch is degenerate; the status says so."""
+    summary = pl.read_csv(workdir / "reports/field_tests/summary.csv", infer_schema_length=None)
+    rows = summary.filter(pl.col("session") == "same_log")
+    assert rows.height >= 1 and set(rows["status"]) == {"no_solution"}, rows
+    excluded = rows["n_behind_observer"] + rows["n_near_parallel"] + rows["n_degenerate"]
+    assert (rows["n_epochs"] == 0).all() and (excluded > 0).all(), rows
+    assert "no_solution" in (workdir / "reports/index.html").read_text()

@@ -19,6 +19,7 @@ import polars as pl
 import pytest
 from support import TEST_DATA
 
+from sightline import failures
 from sightline.provenance import read_provenance
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
@@ -104,11 +105,10 @@ def run(tmp_path_factory, repo_root: Path):
 
 
 def test_failures_are_reported_and_others_complete(run):
+    """A failing session's outputs are failure records (stage, message); the run succeeds."""
     dst, proc, _ = run
     out = proc.stdout + proc.stderr
-    assert proc.returncode != 0
-    assert "key 'kind': expected one of" in out and "badyaml/session.yaml" in out
-    assert "raw/nomag/B.txt: no magnetometer (MAG) stream" in out
+    assert proc.returncode == 0, out[-4000:]
     inter = dst / "intermediate"
     for path in (
         "good/A/validation.json",
@@ -118,8 +118,17 @@ def test_failures_are_reported_and_others_complete(run):
         "good/session.json",
     ):
         assert (inter / path).is_file(), path
-    assert not (inter / "nomag/B/validation.json").exists()
-    assert not (inter / "badyaml/session.json").exists()
+        assert failures.read(inter / path) is None, path
+    nomag = failures.read(inter / "nomag/B/validation.json")
+    assert nomag["failed_stage"] == "validate" and nomag["session"] == "nomag"
+    assert "raw/nomag/B.txt: no magnetometer (MAG) stream" in nomag["error"]
+    bad = failures.read(inter / "badyaml/session.json")
+    assert bad["failed_stage"] == "check_session"
+    assert "key 'kind': expected one of" in bad["error"] and "badyaml/session.yaml" in bad["error"]
+    # every output of the failed job is a record, none is a half-written result
+    html = dst / "reports/sessions/nomag/validation_B.html"
+    assert failures.read(html)["failed_stage"] == "validate"
+    assert "no magnetometer (MAG) stream" in (inter / "nomag/B/logs/validate.log").read_text()
 
 
 def test_artifacts_follow_the_contract(run):
@@ -128,6 +137,12 @@ def test_artifacts_follow_the_contract(run):
     report = json.loads((obs / "validation.json").read_text())
     assert report["usable"] and report["gyroscope_present"] is False
     assert report["provenance"]["stage"] == "validate"
+    # the code that made it: the modules the validate stage runs, by SHA-256, and no others
+    code = report["provenance"]["code"]
+    assert "workflow/sightline/adapters/validation.py" in code
+    assert "workflow/sightline/validation/streams.py" in code
+    assert all(len(digest) == 64 for digest in code.values())
+    assert not any(k.startswith("workflow/sightline/field/") for k in code), sorted(code)
     for s in ("acc", "gyr", "mag", "gps", "ori"):
         streams = pl.read_parquet(obs / "streams" / f"{s}.parquet")
         validated = pl.read_parquet(obs / "validated" / f"{s}.parquet")

@@ -23,8 +23,9 @@ rule broad_benchmark:
         benchmarks=config["benchmarks"],
         fusion=config["fusion"],
         calibration=config["calibration"],
+        code=code_of("sightline.adapters.benchmarks:run"),
     run:
-        benchmarks_adapter.run(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 if BROAD_TRIALS:

@@ -26,8 +26,9 @@ rule calibrate_magnetometer:
         session="|".join(MAG_SWEEPS) or NEVER,
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
+        code=code_of("sightline.adapters.calibration:run_magnetometer"),
     run:
-        calibration_adapter.run_magnetometer(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule calibrate_gyroscope:
@@ -46,8 +47,9 @@ rule calibrate_gyroscope:
         session="|".join(GYRO_STILLS) or NEVER,
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
+        code=code_of("sightline.adapters.calibration:run_gyroscope"),
     run:
-        calibration_adapter.run_gyroscope(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule calibrate:
@@ -70,8 +72,9 @@ rule calibrate:
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
         named=lambda w: calibration_adapter.named_calibrations(SESSIONS, RAW, w.session),
+        code=code_of("sightline.adapters.calibration:run_calibrate"),
     run:
-        calibration_adapter.run_calibrate(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.append(

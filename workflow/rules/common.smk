@@ -1,6 +1,11 @@
 # Shared helpers for every stage family (paths, session discovery, per-session parameters).
+# Every rule's run: block is run_stage(...) and its params include code=code_of(adapter):
+# the adapter is imported when the job runs, its code fingerprint is a param (code edits rerun
+# exactly the stages that run the edited module) and per-session failures become records.
 from pathlib import Path
 
+from sightline.adapters.runner import code_param as code_of
+from sightline.adapters.runner import run_stage
 from sightline.sessions.discovery import discover_sessions, load_schema, session_config
 
 RAW = config["paths"]["raw_dir"]

@@ -2,19 +2,33 @@
 # session -> the Figure 6-29 summary; and the GPS-on-a-marker reports (Figures 6-2/6-3).
 # Every tunable reaches a rule through params (config sections pose, pairing, intersection,
 # metrics as seen by the session, and the session.yaml values the stage reads).
-from sightline.adapters import field as field_adapter
+from sightline.adapters.field.reports import gps_static_paper
+from sightline.field import session as field_session
 
 FIELD_SESSIONS = sessions_of_kind("field_test")
 GPS_STATIC_SESSIONS = sessions_of_kind("gps_static")
 FIELD_REPORTS = f"{REPORTS}/field_tests"
 PAPER_VALUES = config["paths"]["paper_values"]
+# (session, artifact) of the sessions that are not field tests: the summary lists any that
+# failed (a failure record in place of the artifact), so that no session fails silently
+OTHER_RESULTS = (
+    [
+        (s, f"{INTER}/{s}/main/mag_calibration.json")
+        for s in sessions_of_kind("magnetometer_sweep")
+    ]
+    + [
+        (s, f"{INTER}/{s}/main/gyro_bias.json")
+        for s in sessions_of_kind("gyro_stationary")
+    ]
+    + [(s, f"{REPORTS}/gps_static/{s}/gps_static.csv") for s in GPS_STATIC_SESSIONS]
+)
 
 
 rule pose:
     input:
         orientation=f"{INTER}/{{session}}/{{observer}}/orientation.parquet",
         gps=f"{INTER}/{{session}}/{{observer}}/validated/gps.parquet",
-        gps_all=lambda w: field_adapter.observer_files(
+        gps_all=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
     output:
@@ -23,18 +37,19 @@ rule pose:
         f"{INTER}/{{session}}/{{observer}}/logs/pose.log",
     params:
         pose=lambda w: session_params(w.session, "pose"),
+        code=code_of("sightline.adapters.field.pose:run_pose"),
     run:
-        field_adapter.run_pose(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule pair:
     input:
-        poses=lambda w: field_adapter.observer_files(
+        poses=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "pose.parquet"
         ),
         validation=lambda w: (
-            field_adapter.observer_files(INTER, SESSIONS[w.session], "validation.json")
-            if field_adapter.session_info(SESSIONS[w.session], "mode")["mode"]
+            field_session.observer_files(INTER, SESSIONS[w.session], "validation.json")
+            if field_session.session_info(SESSIONS[w.session], "mode")["mode"]
             == "clock"
             else []
         ),
@@ -45,17 +60,18 @@ rule pair:
         f"{INTER}/{{session}}/logs/pair.log",
     params:
         pairing=lambda w: session_params(w.session, "pairing"),
-        session=lambda w: field_adapter.session_info(
+        session=lambda w: field_session.session_info(
             SESSIONS[w.session], "mode", "tolerance_s", "window_s", "clock_offset_s"
         ),
+        code=code_of("sightline.adapters.field.pair:run_pair"),
     run:
-        field_adapter.run_pair(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule intersect:
     input:
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_adapter.observer_files(
+        poses=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "pose.parquet"
         ),
     output:
@@ -65,21 +81,22 @@ rule intersect:
         f"{INTER}/{{session}}/logs/intersect.log",
     params:
         intersection=lambda w: session_params(w.session, "intersection"),
-        session=lambda w: field_adapter.session_info(
+        session=lambda w: field_session.session_info(
             SESSIONS[w.session], "target", "surveyed"
         ),
+        code=code_of("sightline.adapters.field.intersect:run_intersect"),
     run:
-        field_adapter.run_intersect(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule field_metrics:
     input:
         intersections=f"{INTER}/{{session}}/intersections.parquet",
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_adapter.observer_files(
+        poses=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "pose.parquet"
         ),
-        gps=lambda w: field_adapter.observer_files(
+        gps=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
         paper_values=PAPER_VALUES,
@@ -93,7 +110,7 @@ rule field_metrics:
         f"{INTER}/{{session}}/logs/field_metrics.log",
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
-        session=lambda w: field_adapter.session_info(
+        session=lambda w: field_session.session_info(
             SESSIONS[w.session],
             "target",
             "surveyed",
@@ -101,14 +118,16 @@ rule field_metrics:
             "paper_ref",
             "description",
         ),
+        code=code_of("sightline.adapters.field.reports:run_metrics"),
     run:
-        field_adapter.run_metrics(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule field_summary:
     input:
         metrics=expand(f"{FIELD_REPORTS}/{{s}}/metrics.csv", s=FIELD_SESSIONS),
         observers=expand(f"{FIELD_REPORTS}/{{s}}/observers.csv", s=FIELD_SESSIONS),
+        others=[path for _, path in OTHER_RESULTS],
         paper_values=PAPER_VALUES,
     output:
         csv=f"{FIELD_REPORTS}/summary.csv",
@@ -120,9 +139,11 @@ rule field_summary:
         sessions=FIELD_SESSIONS,
         observers={s: SESSIONS[s].observers() for s in FIELD_SESSIONS},
         paper_refs={s: SESSIONS[s].spec.get("paper_ref") for s in FIELD_SESSIONS},
+        others=[s for s, _ in OTHER_RESULTS],
         failed=failed_sessions(),
+        code=code_of("sightline.adapters.field.reports:run_summary"),
     run:
-        field_adapter.run_summary(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule gps_static:
@@ -137,11 +158,12 @@ rule gps_static:
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
         session=lambda w: {
-            **field_adapter.session_info(SESSIONS[w.session], "truth", "description"),
-            "paper": field_adapter.gps_static_paper(SESSIONS[w.session], PAPER_VALUES),
+            **field_session.session_info(SESSIONS[w.session], "truth", "description"),
+            "paper": gps_static_paper(SESSIONS[w.session], PAPER_VALUES),
         },
+        code=code_of("sightline.adapters.field.reports:run_gps_static"),
     run:
-        field_adapter.run_gps_static(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.append(

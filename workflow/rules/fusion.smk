@@ -23,8 +23,9 @@ rule fuse:
         declination_deg=lambda w: SESSIONS[w.session].spec.get("declination_deg"),
         date=lambda w: SESSIONS[w.session].spec.get("date"),
         session_file=lambda w: f"{RAW}/{w.session}/session.yaml",
+        code=code_of("sightline.adapters.fusion:run"),
     run:
-        fusion_adapter.run(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.append(

@@ -21,5 +21,6 @@ rule ingest:
         f"{OBS}/logs/ingest.log",
     params:
         format=lambda w: SESSIONS[w.session].observer_spec(w.observer).get("format"),
+        code=code_of("sightline.adapters.io:run_ingest"),
     run:
-        io_adapter.run_ingest(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)

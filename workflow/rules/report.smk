@@ -32,8 +32,9 @@ rule paper_comparison:
         comparison=config["studies"]["paper_comparison"],
         zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
         efficiency=config["studies"]["efficiency"],
+        code=code_of("sightline.adapters.report:run_paper_comparison"),
     run:
-        report_adapter.run_paper_comparison(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.extend([f"{REPORTS}/paper_comparison.csv", f"{REPORTS}/paper_comparison.html"])
@@ -49,8 +50,9 @@ rule index:
     params:
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),
+        code=code_of("sightline.adapters.report:run_index"),
     run:
-        report_adapter.run_index(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.append(INDEX_HTML)

@@ -13,8 +13,9 @@ rule check_session:
     params:
         error=lambda w: SESSIONS[w.session].error,
         spec=lambda w: SESSIONS[w.session].spec,
+        code=code_of("sightline.adapters.sessions:run_check_session"),
     run:
-        sessions_adapter.run_check_session(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 # session.json of every session; validation.json of every observer of every valid session

@@ -3,16 +3,15 @@
 # data file named in config `zero_error`, results in reports/validation/), the Monte Carlo
 # studies of Chapter 5, the Cramer-Rao bound and the efficiency of the weighted
 # least-squares intersection (reports/simulations/).
-from sightline.adapters import studies as studies_adapter
+from sightline.adapters.studies.outputs import study_outputs
+from sightline.adapters.studies.zero_error import zero_error_groups
 
 ZERO_ERROR_DIR = f"{REPORTS}/validation"
-ZERO_ERROR_GROUPS = studies_adapter.zero_error_groups(
-    config["zero_error"]["scenarios_file"]
-)
+ZERO_ERROR_GROUPS = zero_error_groups(config["zero_error"]["scenarios_file"])
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
-STUDY_FIGS = studies_adapter.study_outputs(REPORTS, config["studies"])
+STUDY_FIGS = study_outputs(REPORTS, config["studies"])
 
 
 rule mc2d_static:
@@ -30,8 +29,9 @@ rule mc2d_static:
         f"{INTER}/logs/studies/mc2d_static.log",
     params:
         study=config["studies"]["mc2d_static"],
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
     run:
-        studies_adapter.run_mc2d_static(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule mc2d_distance:
@@ -49,8 +49,9 @@ rule mc2d_distance:
         f"{INTER}/logs/studies/mc2d_distance.log",
     params:
         study=config["studies"]["mc2d_distance"],
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
     run:
-        studies_adapter.run_mc2d_distance(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule angle_sweep_2d:
@@ -66,8 +67,9 @@ rule angle_sweep_2d:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
     params:
         study=config["studies"]["angle_sweep_2d"],
+        code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
     run:
-        studies_adapter.run_angle_sweep_2d(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule mc3d_static:
@@ -82,8 +84,9 @@ rule mc3d_static:
         f"{INTER}/logs/studies/mc3d_static.log",
     params:
         study=config["studies"]["mc3d_static"],
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
     run:
-        studies_adapter.run_mc3d_static(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule mc3d_noise_sweep:
@@ -96,8 +99,9 @@ rule mc3d_noise_sweep:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
     params:
         study=config["studies"]["mc3d_noise_sweep"],
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
     run:
-        studies_adapter.run_mc3d_noise_sweep(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule mc3d_moving:
@@ -113,8 +117,9 @@ rule mc3d_moving:
         f"{INTER}/logs/studies/mc3d_moving.log",
     params:
         study=config["studies"]["mc3d_moving"],
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
     run:
-        studies_adapter.run_mc3d_moving(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule covariance_mapping:
@@ -135,8 +140,9 @@ rule covariance_mapping:
         f"{INTER}/logs/studies/covariance_mapping.log",
     params:
         study=config["studies"]["covariance_mapping"],
+        code=code_of("sightline.adapters.studies.bounds:run_covariance_mapping"),
     run:
-        studies_adapter.run_covariance_mapping(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule efficiency:
@@ -149,8 +155,9 @@ rule efficiency:
         f"{INTER}/logs/studies/efficiency.log",
     params:
         study=config["studies"]["efficiency"],
+        code=code_of("sightline.adapters.studies.bounds:run_efficiency"),
     run:
-        studies_adapter.run_efficiency(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule zero_error_2d:
@@ -165,8 +172,9 @@ rule zero_error_2d:
         f"{INTER}/logs/validation/zero_error_2d.log",
     params:
         zero_error=config["zero_error"],
+        code=code_of("sightline.adapters.studies.zero_error:run_zero_error_2d"),
     run:
-        studies_adapter.run_zero_error_2d(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule zero_error_3d:
@@ -182,8 +190,9 @@ rule zero_error_3d:
         f"{INTER}/logs/validation/zero_error_3d.log",
     params:
         zero_error=config["zero_error"],
+        code=code_of("sightline.adapters.studies.zero_error:run_zero_error_3d"),
     run:
-        studies_adapter.run_zero_error_3d(input, output, params, log)
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.extend(

@@ -23,5 +23,6 @@ rule validate:
     params:
         validation=lambda w: session_params(w.session, "validation"),
         session=lambda w: validation_adapter.session_info(SESSIONS[w.session]),
+        code=code_of("sightline.adapters.validation:run_validate"),
     run:
-        validation_adapter.run_validate(input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log)

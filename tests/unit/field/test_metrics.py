@@ -12,7 +12,10 @@ import pytest
 import yaml
 
 from sightline import quaternion as quat
-from sightline.adapters import field as fa
+from sightline.adapters.field import intersect as fa_intersect
+from sightline.adapters.field import pair as fa_pair
+from sightline.adapters.field import pose as fa_pose
+from sightline.adapters.field import reports as fa_reports
 from sightline.field.gps_static import compass_direction, gps_static_stats
 from sightline.field.metrics import cep_column, circular_mean_deg, observer_stats, solution_stats
 from sightline.field.session import paper_entry
@@ -281,7 +284,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
     gps_files = [str(inter / o / "validated/gps.parquet") for o in geometry]
     poses = [str(inter / o / "pose.parquet") for o in geometry]
     for o in geometry:
-        fa.run_pose(
+        fa_pose.run_pose(
             {
                 "orientation": str(inter / o / "orientation.parquet"),
                 "gps": str(inter / o / "validated/gps.parquet"),
@@ -305,7 +308,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         "description": "synthetic",
     }
     pair_out = NS(pairs=str(inter / "pairs.parquet"), report=str(inter / "pairing.json"))
-    fa.run_pair(
+    fa_pair.run_pair(
         {"poses": poses, "validation": []},
         pair_out,
         {"pairing": cfg["pairing"], "session": sess},
@@ -313,7 +316,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         [str(inter / "pair.log")],
     )
     isect_out = NS(intersections=str(inter / "i.parquet"), counts=str(inter / "counts.json"))
-    fa.run_intersect(
+    fa_intersect.run_intersect(
         {"pairs": pair_out.pairs, "poses": poses},
         isect_out,
         {"intersection": cfg["intersection"], "session": sess},
@@ -333,7 +336,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         }
     )
     paper = str(repo_root / "data" / "paper_values.yaml")
-    fa.run_metrics(
+    fa_reports.run_metrics(
         {
             "intersections": isect_out.intersections,
             "pairs": pair_out.pairs,
@@ -351,7 +354,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         html=str(rep / "summary.html"),
         overview=str(rep / "overview.png"),
     )
-    fa.run_summary(
+    fa_reports.run_summary(
         {"metrics": [out.metrics_csv], "observers": [out.observers_csv], "paper_values": paper},
         summ,
         {
@@ -400,14 +403,14 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
     assert "intersections.png" in Path(out.metrics_html).read_text()
     # deterministic: a second run writes the same bytes
     first = Path(isect_out.intersections).read_bytes(), Path(out.figure).read_bytes()
-    fa.run_intersect(
+    fa_intersect.run_intersect(
         {"pairs": pair_out.pairs, "poses": poses},
         isect_out,
         {"intersection": cfg["intersection"], "session": sess},
         w,
         [str(inter / "intersect.log")],
     )
-    fa.run_metrics(
+    fa_reports.run_metrics(
         {
             "intersections": isect_out.intersections,
             "pairs": pair_out.pairs,
@@ -426,7 +429,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
     gs_out = NS(
         csv=str(tmp_path / "g.csv"), html=str(tmp_path / "g.html"), figure=str(tmp_path / "g.png")
     )
-    fa.run_gps_static(
+    fa_reports.run_gps_static(
         {"gps": gps_files[0]},
         gs_out,
         {
@@ -455,7 +458,7 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
     gps_files = [str(inter / o / "validated/gps.parquet") for o in geometry]
     poses = [str(inter / o / "pose.parquet") for o in geometry]
     for o in geometry:
-        fa.run_pose(
+        fa_pose.run_pose(
             {
                 "orientation": str(inter / o / "orientation.parquet"),
                 "gps": str(inter / o / "validated/gps.parquet"),
@@ -477,7 +480,7 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
         "surveyed": {o: {"distance_m": d, "bearing_deg": b} for o, (d, b) in geometry.items()},
     }
     pair_out = NS(pairs=str(inter / "pairs.parquet"), report=str(inter / "pairing.json"))
-    fa.run_pair(
+    fa_pair.run_pair(
         {"poses": poses, "validation": []},
         pair_out,
         {"pairing": cfg["pairing"], "session": sess},
@@ -485,7 +488,7 @@ def test_three_observers_metrics_and_summary(tmp_path, repo_root, paper_values):
         [],
     )
     isect_out = NS(intersections=str(inter / "i.parquet"), counts=str(inter / "c.json"))
-    fa.run_intersect(
+    fa_intersect.run_intersect(
         {"pairs": pair_out.pairs, "poses": poses},
         isect_out,
         {"intersection": cfg["intersection"], "session": sess},

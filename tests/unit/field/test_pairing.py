@@ -98,7 +98,7 @@ def test_run_pair_clock_mode_reads_the_log_starts(tmp_path):
 
     import polars as pl
 
-    from sightline.adapters.field import log_start_clock_s, run_pair
+    from sightline.adapters.field.pair import log_start_clock_s, run_pair
     from sightline.errors import SightlineError
     from sightline.provenance import read_provenance
 

@@ -10,7 +10,9 @@ import yaml
 from support import REPO_ROOT, tiny_studies
 
 from sightline.adapters import report as report_adapter
-from sightline.adapters import studies as A
+from sightline.adapters.studies import bounds as bounds_adapter
+from sightline.adapters.studies import mc2d as mc2d_adapter
+from sightline.adapters.studies import mc3d as mc3d_adapter
 from sightline.provenance import read_provenance
 from sightline.report.paper_comparison import COLUMNS, Rows, build_comparison
 from sightline.settings.studies import PaperComparison, Studies
@@ -181,39 +183,39 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
             ]
         ),
     )
-    A.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
+    mc2d_adapter.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
     o2 = out(
         "mc2d_distance",
         bias_csv=str(sim / "b.csv"),
         bias_parquet=str(data / "b.parquet"),
         **figs(["fig_first", "fig_all", "fig_bias", "fig_share"]),
     )
-    A.run_mc2d_distance(Named(), o2, Params(study=s["mc2d_distance"]), log)
+    mc2d_adapter.run_mc2d_distance(Named(), o2, Params(study=s["mc2d_distance"]), log)
     o3 = out(
         "angle_sweep_2d", **figs(["fig_both", "fig_position", "fig_orientation", "fig_compare"])
     )
-    A.run_angle_sweep_2d(Named(), o3, Params(study=s["angle_sweep_2d"]), log)
+    mc2d_adapter.run_angle_sweep_2d(Named(), o3, Params(study=s["angle_sweep_2d"]), log)
     paper_file = str(ROOT / "data" / "paper_values.yaml")
     o4 = out("mc3d_static", figs=[str(sim / f"sc{n}.png") for n in "1234"])
-    A.run_mc3d_static(Named(paper=paper_file), o4, Params(study=s["mc3d_static"]), log)
+    mc3d_adapter.run_mc3d_static(Named(paper=paper_file), o4, Params(study=s["mc3d_static"]), log)
     o5 = out("mc3d_noise_sweep", figs=[str(sim / f"n{i}.png") for i in range(4)])
-    A.run_mc3d_noise_sweep(Named(), o5, Params(study=s["mc3d_noise_sweep"]), log)
+    mc3d_adapter.run_mc3d_noise_sweep(Named(), o5, Params(study=s["mc3d_noise_sweep"]), log)
     o6 = out("mc3d_moving", **figs(["fig_both", "fig_location", "fig_orientation", "fig_bounds"]))
-    A.run_mc3d_moving(Named(), o6, Params(study=s["mc3d_moving"]), log)
+    mc3d_adapter.run_mc3d_moving(Named(), o6, Params(study=s["mc3d_moving"]), log)
     o7 = out(
         "covariance_mapping",
         csv_3d=str(sim / "c3.csv"),
         parquet_3d=str(data / "c3.parquet"),
         **figs(["fig_predicted", "fig_diff", "fig_3d"]),
     )
-    A.run_covariance_mapping(
+    bounds_adapter.run_covariance_mapping(
         Named(sweep=o3.parquet, static3d=o4.parquet, moving=o6.parquet),
         o7,
         Params(study=s["covariance_mapping"]),
         log,
     )
     o8 = out("efficiency", fig=str(sim / "eff.png"))
-    A.run_efficiency(Named(), o8, Params(study=s["efficiency"]), log)
+    bounds_adapter.run_efficiency(Named(), o8, Params(study=s["efficiency"]), log)
     for o in (o1, o2, o3, o4, o5, o6, o7, o8):
         for f in o:
             assert Path(f).stat().st_size > 0, f
@@ -275,5 +277,5 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
     assert "missing" in Path(log[0]).read_text()
     # same inputs, same bytes
     first = Path(o1.csv).read_bytes(), Path(o1.cloud).read_bytes()
-    A.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
+    mc2d_adapter.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
     assert (Path(o1.csv).read_bytes(), Path(o1.cloud).read_bytes()) == first

@@ -10,7 +10,7 @@ import polars as pl
 import pytest
 import yaml
 
-from sightline.adapters import studies as adapter
+from sightline.adapters.studies import zero_error as adapter
 from sightline.errors import SightlineError
 from sightline.geodesy import wrap_deg
 from sightline.studies import zero_error as ze

@@ -77,3 +77,10 @@ def stage_log(log_files: Sequence[str], name: str) -> Iterator[logging.Logger]:
     finally:
         logger.removeHandler(handler)
         handler.close()
+
+
+def read_by_observer(observers: Sequence[str], files: Sequence[str]) -> dict[str, Any]:
+    """One Parquet file per observer, in the same order, read into ``{observer: polars frame}``."""
+    import polars as pl
+
+    return {o: pl.read_parquet(f) for o, f in zip(observers, files, strict=True)}

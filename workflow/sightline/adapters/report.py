@@ -3,11 +3,13 @@ and ``index`` (``reports/index.html``)."""
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import polars as pl
 import yaml
 
+from sightline import failures
 from sightline.adapters.common import param, stage_log
 from sightline.provenance import write_parquet
 from sightline.report.index import write_index
@@ -23,13 +25,26 @@ def run_index(input, output, params, log) -> None:
         if missing:  # cannot happen under snakemake; guards direct calls
             logger.warning("inputs missing: %s", ", ".join(missing))
         reports_dir = Path(output[0]).parent
+        summary = reports_dir / "field_tests" / "summary.csv"
+        failed = dict(params.failed_sessions or {})
+        for f in failures.failed_sessions(summary):
+            failed[f["session"]] = f"{f['failed_stage']}: {f['error']}"
         path = write_index(
             reports_dir,
             output[0],
-            dict(params.failed_sessions or {}),
+            failed,
             list(params.simulated_sessions or []),
+            answer=_summary_rows(summary),
         )
         logger.info("wrote %s listing the reports under %s", path, reports_dir)
+
+
+def _summary_rows(path: Path) -> list[dict[str, str]]:
+    """The rows of the field-test summary (``[]`` when there is none), as text."""
+    if not path.is_file():
+        return []
+    with open(path, newline="", encoding="utf-8") as fh:
+        return list(csv.DictReader(fh))
 
 
 def _read_optional_csv(path: str | None, logger) -> pl.DataFrame | None:

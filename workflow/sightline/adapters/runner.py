@@ -1,17 +1,19 @@
 """How a rule's ``run:`` block calls its adapter: lazily, with its code, failures as data.
 
-Every rule's ``run:`` block is one call of :func:`run_stage` with the adapter function's
-dotted name. The adapter module is imported only when the job runs (planning the DAG imports
-no numerical library), the rule's code fingerprint (``params.code``) becomes the ``code`` key
-of every artifact's provenance, and for the stages of one session a failure is data: an input
-that is a failure record, or an exception in the adapter, makes every output of the job a
-failure record (:mod:`sightline.failures`) and the job succeeds, so the other sessions, the
-summary and the index are still built in the same run.
+Every rule's ``run:`` block is one call of :func:`run_stage`; the rule's param ``code``
+(:func:`code_param`) names the adapter function and fingerprints the package modules it runs.
+The adapter module is imported only when the job runs; the fingerprint becomes the ``code``
+key of every artifact's provenance (and, being a param, reruns the job when the code
+changes). For the stages of one session a failure is data: an input that is a failure
+record, or an exception in the adapter, makes every output of the job a failure record
+(:mod:`sightline.failures`) and the job succeeds, so the other sessions, the summary and the
+index are still built in the same run.
 """
 
 from __future__ import annotations
 
 import importlib
+import inspect
 import logging
 import traceback
 from collections.abc import Callable, Sequence
@@ -67,34 +69,60 @@ def record_failure(
         failures.write(p, failure, prov)
 
 
+def code_param(target: str) -> dict[str, Any]:
+    """The rule param ``code``: the adapter ``target`` and the fingerprint of what it runs.
+
+    Parameters
+    ----------
+    target : str
+        ``"sightline.adapters.<family>[.<module>]:<function>"``.
+
+    Returns
+    -------
+    dict
+        ``{"adapter": target, "modules": {path: sha256}}``
+        (:func:`sightline.codehash.code_fingerprint` of the adapter's module).
+    """
+    from sightline.codehash import code_fingerprint
+
+    module, sep, name = target.partition(":")
+    if not sep or not name:
+        raise ValueError(f"{target!r}: expected 'package.module:function'")
+    return {"adapter": target, "modules": code_fingerprint(module)}
+
+
+def _takes_wildcards(fn: Callable[..., Any]) -> bool:
+    return "wildcards" in inspect.signature(fn).parameters
+
+
 def run_stage(
-    target: str,
     stage: str,
     input: Any,
     output: Any,
     params: Any,
     wildcards: Any,
     log: Sequence[str],
-    session: str | None = None,
 ) -> None:
-    """Run one job: the adapter ``target`` with the rule's objects.
+    """Run one job: the adapter named by ``params.code`` with the rule's objects.
 
     Parameters
     ----------
-    target : str
-        ``"sightline.adapters.<family>.<module>:<function>"``.
     stage : str
-        The rule's name (recorded in failure records and provenance).
+        The rule's name (recorded in failure records).
     input, output, params, wildcards, log
         Snakemake's objects for the job, passed on to the adapter (``wildcards`` only when
-        the adapter takes it: jobs without wildcards pass ``None``).
-    session : str, optional
-        The session of a per-session stage: failures become failure records. Without it an
-        exception fails the job as usual.
+        the adapter takes it). ``params.code`` is :func:`code_param` of the adapter.
+
+    Notes
+    -----
+    A job with a ``session`` wildcard is a stage of one session: an input that is a failure
+    record, or an exception in the adapter, makes every output a failure record and the job
+    succeeds. Any other job fails as usual.
     """
-    code = dict(getattr(params, "code", None) or {})
+    code = getattr(params, "code", None) or {}
+    session = getattr(wildcards, "session", None) if wildcards is not None else None
     inputs = _files(input)
-    token = CURRENT_CODE.set(tuple(sorted(code.items())))
+    token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
     try:
         if session is not None:
             upstream = failures.first_failure(inputs)
@@ -105,8 +133,8 @@ def run_stage(
                      f"({failure['failed_stage']}: {failure['error']})")  # fmt: skip
                 record_failure(stage, output, failure, inputs)
                 return
-        fn = adapter(target)
-        args = (input, output, params, wildcards, log) if wildcards is not None else (
+        fn = adapter(code["adapter"])
+        args = (input, output, params, wildcards, log) if _takes_wildcards(fn) else (
             input, output, params, log)  # fmt: skip
         if session is None:
             fn(*args)

@@ -66,6 +66,22 @@ def _snakemake(*args: str) -> int:
     return subprocess.call([*cmd, *args])
 
 
+#: snakemake options that choose the workflow (passed on to ``--unlock`` as well)
+WORKFLOW_OPTIONS = ("-s", "--snakefile", "--configfile", "--configfiles", "-d", "--directory")
+
+
+def workflow_options(passthrough: list[str]) -> list[str]:
+    """The options of ``passthrough`` that select the workflow, with their values."""
+    out: list[str] = []
+    for k, arg in enumerate(passthrough):
+        name = arg.split("=", 1)[0]
+        if name in WORKFLOW_OPTIONS:
+            out.append(arg)
+            if "=" not in arg and k + 1 < len(passthrough):
+                out.append(passthrough[k + 1])
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from sightline.failures import failure_lines
 
@@ -92,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
                 "lock and re-running the jobs it cut off",
                 file=sys.stderr,
             )
-            _snakemake("--unlock", "--quiet")
+            _snakemake("--unlock", "--quiet", *workflow_options(list(args.passthrough)))
         rc = _snakemake("--rerun-incomplete", *args.passthrough)
     if rc == SESSIONS_FAILED:
         return rc  # the workflow's onsuccess handler has printed the failed sessions

@@ -74,12 +74,14 @@ def metrics_page(
     return Page(_text("metrics.title", session=session), tables, notes)
 
 
-def summary_page(summary: pl.DataFrame, failed: Mapping[str, str]) -> Page:
-    """``summary.html``: the summary table, what it holds, and the sessions that failed."""
+def summary_page(summary: pl.DataFrame, failed: Mapping[str, Mapping[str, str]]) -> Page:
+    """``summary.html``: the summary table, what it holds, and the sessions that failed
+    (``failed``: {session: {"failed_stage": rule, "error": message}})."""
     notes = list(_text("summary.notes"))
     if failed:
         sessions = "; ".join(
-            _text("summary.failed_session", session=s, error=e) for s, e in sorted(failed.items())
+            _text("summary.failed_session", session=s, stage=w["failed_stage"], error=w["error"])
+            for s, w in sorted(failed.items())
         )
         notes.append(_text("summary.failed", sessions=sessions))
     decimals = {c: 3 for c, t in summary.schema.items() if t.is_float()}

@@ -46,7 +46,7 @@ summary:
       The bundled sessions are simulated from the report's geometry and error figures;
       agreement in size, not in value, is what to expect.
   failed: "Sessions that could not run: {sessions}"
-  failed_session: "<b>{session}</b>: {error}"
+  failed_session: "<b>{session}</b> (failed in {stage}): {error}"
 
 gps_static:
   title: "GPS on a surveyed marker: {session}"

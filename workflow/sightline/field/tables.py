@@ -75,8 +75,12 @@ SUMMARY_PREDICTED = ["pred_sigma_lat_m", "pred_sigma_lon_m", "angle_deg"]
 #: The statistics repeated with the surveyed observer positions (``surveyed_<column>``).
 SUMMARY_SURVEYED = ["sigma_lat_m", "sigma_lon_m", "abs_error_m"]
 SUMMARY_PAPER = ["paper_sigma_lat_m", "paper_sigma_lon_m", "paper_abs_error_m", "paper_ref"]
-SUMMARY_STRINGS = {"session", "method", "status", "paper_ref", "error"}
-SUMMARY_INTEGERS = {"n_epochs", "n_excluded"}
+#: Why solutions were excluded (the intersection stage's counts, for ``no_solution`` rows).
+SUMMARY_EXCLUDED = ["n_excluded", "n_behind_observer", "n_near_parallel", "n_degenerate"]
+SUMMARY_STRINGS = {"session", "method", "status", "paper_ref", "failed_stage", "error"}
+SUMMARY_INTEGERS = {"n_epochs", *SUMMARY_EXCLUDED}
+#: ``status`` of a session and method: a solution, none (every epoch excluded), or a failure.
+STATUS_OK, STATUS_NO_SOLUTION, STATUS_FAILED = "ok", "no_solution", "failed"
 
 
 def cep_columns(metrics: pl.DataFrame) -> list[str]:
@@ -322,9 +326,10 @@ def summary_schema(cep_cols: Sequence[str]) -> dict[str, Any]:
         *SUMMARY_OBSERVED,
         *cep_cols,
         *SUMMARY_PREDICTED,
-        "n_excluded",
+        *SUMMARY_EXCLUDED,
         *(f"surveyed_{c}" for c in SUMMARY_SURVEYED),
         *SUMMARY_PAPER,
+        "failed_stage",
         "error",
     ]
     return {
@@ -344,15 +349,18 @@ def _summary_row(
     """The summary row of one session and method (GPS positions) beside its surveyed twin."""
     r = gps_row
     sigma = paper.get("sigma") or [None, None]
-    row = {"session": session, "method": r["method"], "status": "ok"}
+    status = STATUS_OK if (r["n_epochs"] or 0) > 0 else STATUS_NO_SOLUTION
+    row = {"session": session, "method": r["method"], "status": status}
     for c in (*SUMMARY_OBSERVED, *cep_cols, *SUMMARY_PREDICTED):
         row[c] = r[c]
     row["n_excluded"] = r["n_solutions"] - r["n_epochs"]
+    for c in SUMMARY_EXCLUDED[1:]:
+        row[c] = r.get(c)
     for c in SUMMARY_SURVEYED:
         row[f"surveyed_{c}"] = surveyed_row.get(c)
     row |= {"paper_sigma_lat_m": sigma[0], "paper_sigma_lon_m": sigma[1]}
     row |= {"paper_abs_error_m": paper.get("haversine_error_m"), "paper_ref": paper_ref}
-    return row | {"error": None}
+    return row | {"failed_stage": None, "error": None}
 
 
 def summary_table(
@@ -360,12 +368,15 @@ def summary_table(
     observers_of: Mapping[str, Sequence[str]],
     paper_refs: Mapping[str, str | None],
     paper_values: Mapping[str, Any],
-    failed: Mapping[str, str],
+    failed: Mapping[str, Mapping[str, str]],
 ) -> pl.DataFrame:
     """One row per field session and method (GPS positions, joint observer set), sorted.
 
-    Failed sessions (unusable ``session.yaml``) get one row with ``status = failed`` and the
-    error. The report's values (``paper_*``) stand beside each bundled test.
+    ``status`` is ``ok``, or ``no_solution`` when every epoch was excluded (the
+    ``n_behind_observer``, ``n_near_parallel`` and ``n_degenerate`` columns say why). Failed
+    sessions (``failed``: {session: {"failed_stage": rule, "error": message}}, any kind: an
+    unusable folder or ``session.yaml``, or a stage that failed) get one row with
+    ``status = failed``. The report's values (``paper_*``) stand beside each bundled test.
     """
     rows: list[dict[str, Any]] = []
     cep_cols: list[str] = []
@@ -377,8 +388,8 @@ def summary_table(
             sv = group_rows(m, jset, "surveyed", r["method"])
             srow = sv.row(0, named=True) if sv.height else {}
             rows.append(_summary_row(s, r, srow, paper, paper_refs.get(s), cep_cols))
-    for s, err in failed.items():
-        rows.append({"session": s, "method": None, "status": "failed", "error": err})
+    for s, why in failed.items():
+        rows.append({"session": s, "method": None, "status": STATUS_FAILED, **why})
     schema = summary_schema(cep_cols)
     full = [{k: r.get(k) for k in schema} for r in rows]
     df = pl.DataFrame(full, schema=schema, orient="row")

@@ -61,6 +61,8 @@ div.thumbs figure{{margin:0;max-width:24em}}
 div.thumbs img{{max-width:24em;max-height:18em;border:1px solid #ddd}}
 div.thumbs figcaption{{font-size:80%;color:#555}}
 p.note{{color:#444;max-width:60em}}
+table{{border-collapse:collapse;font-size:90%}}
+th,td{{border-bottom:1px solid #ddd;padding:.2em .6em;text-align:left}}
 </style></head>
 <body>
 {body}
@@ -190,20 +192,72 @@ def _plural(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
+#: Columns of the field-test answer at the top of the index (those present in summary.csv),
+#: with their headings.
+ANSWER_COLUMNS = {
+    "session": "Session",
+    "method": "Method",
+    "status": "Status",
+    "est_lat_deg": "Latitude, deg",
+    "est_lon_deg": "Longitude, deg",
+    "ellipse95_a_m": "95% ellipse a, m",
+    "ellipse95_b_m": "95% ellipse b, m",
+    "n_epochs": "Epochs",
+    "abs_error_m": "Error, m",
+    "paper_abs_error_m": "Report's error, m",
+}
+SUMMARY_LINK = "field_tests/summary.html"
+
+
+def _cell(column: str, value: str) -> str:
+    if value and column in ("est_lat_deg", "est_lon_deg"):
+        value = f"{float(value):.6f}"
+    elif value and column.endswith("_m"):
+        value = f"{float(value):.2f}"
+    return f"<td>{html.escape(value)}</td>"
+
+
+def _answer(rows: Sequence[Mapping[str, str]]) -> list[str]:
+    """The field-test summary as the page's opening table (rows of ``summary.csv``)."""
+    if not rows:
+        return []
+    cols = [c for c in ANSWER_COLUMNS if c in rows[0]]
+    out = [
+        "<h2>Field tests: where the targets are</h2>",
+        f'<p class="note">One row per session and method, from <a href="{SUMMARY_LINK}">'
+        "the field-test summary</a> (all its columns, the CSV twin and the figures). "
+        "<code>no_solution</code>: every epoch was excluded (its counts say why); "
+        "<code>failed</code>: the session could not be used (listed below).</p>",
+        "<table><tr>" + "".join(f"<th>{ANSWER_COLUMNS[c]}</th>" for c in cols) + "</tr>",
+    ]
+    out += ["<tr>" + "".join(_cell(c, r.get(c) or "") for c in cols) + "</tr>" for r in rows]
+    return [*out, "</table>"]
+
+
 def render_index(
     groups: Mapping[str, list[Entry]],
     failed_sessions: Mapping[str, str] | None = None,
     simulated_sessions: Sequence[str] = (),
     title: str = "Sightline reports",
+    answer: Sequence[Mapping[str, str]] = (),
 ) -> str:
     """The index page's HTML text (deterministic for the same groups and failures).
 
-    ``simulated_sessions`` (ids of sessions marked ``simulated: true``) are named in a notice
-    at the top: their results come from simulated stand-in recordings, not real ones.
+    The page opens with the answer (``answer``: the rows of the field-test summary) and the
+    sessions that failed, then lists every report. ``simulated_sessions`` (ids of sessions
+    marked ``simulated: true``) are named in a notice: their results come from simulated
+    stand-in recordings, not real ones.
     """
     n_files = sum(len(e.files) for entries in groups.values() for e in entries)
-    body = [
-        f"<h1>{html.escape(title)}</h1>",
+    body = [f"<h1>{html.escape(title)}</h1>", *_answer(answer)]
+    if failed_sessions:
+        body.append("<h2>Sessions that could not be used</h2><ul>")
+        body += [
+            f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
+            for sid, msg in sorted(failed_sessions.items())
+        ]
+        body.append("</ul>")
+    body += [
         f'<p class="note">Every report the pipeline made under <code>reports/</code>: '
         f"{_plural(n_files, 'file')} in {_plural(len(groups), 'group')}. Tables are HTML "
         f"pages with a CSV twin "
@@ -218,13 +272,6 @@ def render_index(
             f"{names}. Their field-test results show how the pipeline behaves on report-like "
             "data; they are not measurements of real phones.</p>"
         )
-    if failed_sessions:
-        body.append("<h2>Sessions that could not be used</h2><ul>")
-        body += [
-            f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
-            for sid, msg in sorted(failed_sessions.items())
-        ]
-        body.append("</ul>")
     if not groups:
         body.append('<p class="note">No reports yet.</p>')
     else:
@@ -256,15 +303,17 @@ def write_index(
     out_path: str | Path,
     failed_sessions: Mapping[str, str] | None = None,
     simulated_sessions: Sequence[str] = (),
+    answer: Sequence[Mapping[str, str]] = (),
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
-    Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself.
+    Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself;
+    ``answer`` (rows of the field-test summary) opens the page.
     """
     out_path = Path(out_path)
     if out_path.parent.resolve() != Path(reports_dir).resolve():
         raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
     groups = collect_reports(reports_dir, exclude=[out_path])
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(render_index(groups, failed_sessions, simulated_sessions))
+    out_path.write_text(render_index(groups, failed_sessions, simulated_sessions, answer=answer))
     return out_path

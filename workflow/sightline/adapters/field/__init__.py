@@ -1,34 +1,8 @@
-"""Rule adapters of the field-test family (``workflow/rules/field.smk``): ``pose``, ``pair``
-and ``intersect`` (:mod:`.stages`), ``field_metrics``, ``field_summary`` and ``gps_static``
-(:mod:`.reports`), and the helpers the rule file calls for its inputs and params.
+"""Rule adapters of the field-test family (``workflow/rules/field.smk``), one module per rule
+so that each rule's code fingerprint names only what it runs: :mod:`.pose`, :mod:`.pair`,
+:mod:`.intersect`; ``field_metrics``, ``field_summary`` and ``gps_static`` in :mod:`.reports`.
 
 Nothing here reads the Snakemake config: every value arrives through ``params``; the domain
-code is in :mod:`sightline.field`.
+code is in :mod:`sightline.field`. The rule file's input and params helpers are in
+:mod:`sightline.field.session` (light: planning the DAG imports no numerical library).
 """
-
-from sightline.adapters.field.reports import (
-    gps_static_paper,
-    run_gps_static,
-    run_metrics,
-    run_summary,
-)
-from sightline.adapters.field.stages import (
-    log_start_clock_s,
-    run_intersect,
-    run_pair,
-    run_pose,
-)
-from sightline.field.session import observer_files, session_info
-
-__all__ = [
-    "gps_static_paper",
-    "log_start_clock_s",
-    "observer_files",
-    "run_gps_static",
-    "run_intersect",
-    "run_metrics",
-    "run_pair",
-    "run_pose",
-    "run_summary",
-    "session_info",
-]

@@ -15,8 +15,8 @@ from typing import Any
 import polars as pl
 import yaml
 
-from sightline.adapters.common import param, relpath, stage_log
-from sightline.adapters.field.stages import read_by_observer
+from sightline import failures
+from sightline.adapters.common import param, read_by_observer, relpath, stage_log
 from sightline.field import figures as fig
 from sightline.field import gps_static as gs
 from sightline.field import pages
@@ -89,31 +89,53 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         logger.info("wrote metrics for %d solution groups", metrics.height)
 
 
+def failed_stages(
+    discovery_errors: Mapping[str, str], results: Sequence[tuple[str, str]]
+) -> dict[str, dict[str, str]]:
+    """{session: {"failed_stage", "error"}}: sessions unusable at discovery (their folder name
+    or ``session.yaml``, reported as stage ``check_session``) and every ``(session, artifact)``
+    of ``results`` that is a failure record (the first one of a session counts)."""
+    failed = {s: {"failed_stage": "check_session", "error": e} for s, e in discovery_errors.items()}
+    for session, path in results:
+        record = failures.read(path)
+        if record is not None and session not in failed:
+            failed[session] = {"failed_stage": record["failed_stage"], "error": record["error"]}
+    return failed
+
+
 def run_summary(input, output, params, log) -> None:
     """Rule ``field_summary``: every session's metrics -> summary table + overview figure.
 
+    Inputs: ``metrics``, ``observers`` (one per field session), ``others`` (an artifact of
+    every other per-session report: calibration, GPS on a marker), ``paper_values``.
     Params: ``sessions`` (ids, in the order of ``input.metrics``), ``observers``
-    {session: [observers]}, ``paper_refs`` {session: key}, ``failed`` {session: error}.
+    {session: [observers]}, ``paper_refs`` {session: key}, ``others`` (the session of each
+    ``input.others``), ``failed`` {session: error} (sessions unusable at discovery).
     """
     with stage_log(log, "field_summary") as logger:
         sessions = list(param(params, "sessions"))
         observers_of = dict(param(params, "observers"))
-        metrics = {
-            s: pl.read_csv(f) for s, f in zip(sessions, param(input, "metrics"), strict=True)
-        }
-        obs = {s: pl.read_csv(f) for s, f in zip(sessions, param(input, "observers"), strict=True)}
+        metric_files = list(param(input, "metrics"))
+        results = [*zip(sessions, metric_files, strict=True)]
+        results += zip(param(params, "others", []), param(input, "others", []), strict=True)
+        failed = failed_stages(dict(param(params, "failed") or {}), results)
+        healthy = [s for s in sessions if s not in failed]
+        pairs = zip(metric_files, param(input, "observers"), strict=True)
+        files = dict(zip(sessions, pairs, strict=True))
+        metrics = {s: pl.read_csv(files[s][0]) for s in healthy}
+        obs = {s: pl.read_csv(files[s][1]) for s in healthy}
         paper_values = _paper_values(param(input, "paper_values"))
-        failed = dict(param(params, "failed") or {})
         df = tb.summary_table(
             metrics, observers_of, dict(param(params, "paper_refs")), paper_values, failed
         )
         write_csv(df, output.csv)
         panels = [
-            sc.overview_panel(s, metrics[s], obs[s], fs.joint_set(observers_of[s]))
-            for s in sessions
+            sc.overview_panel(s, metrics[s], obs[s], fs.joint_set(observers_of[s])) for s in healthy
         ]
         fig.overview_figure(output.overview, panels)
         _write_page(output.html, pages.summary_page(df, failed), output.overview)
+        for s, why in sorted(failed.items()):
+            logger.warning("session %s failed in %s: %s", s, why["failed_stage"], why["error"])
         logger.info("summary of %d sessions (%d failed)", len(sessions), len(failed))
 
 

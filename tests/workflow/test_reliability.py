@@ -1,0 +1,163 @@
+"""Reliability through snakemake, in temporary copies of the repository.
+
+* Code-aware reruns: adding a function to a module the intersection stage runs (and ingest,
+  validate, calibrate and fuse do not) makes a dry run list the intersection jobs and what
+  follows them, and nothing before; reverting the edit after a run reruns them again.
+* A killed run recovers with plain ``sightline run`` (what ``make`` runs): after ``kill -9`` of
+  a cold run, the next run completes with no extra flags and gives the same reports as an
+  uninterrupted run; a second run started while one is running is refused with a message.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from support import REPO_ROOT, TEST_DATA
+
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+
+BIN = Path(sys.executable).parent
+FIELD_INCLUDES = ("common", "sessions", "io", "validation", "calibration", "fusion", "field")
+SUMMARY = "reports/field_tests/summary.csv"
+BUNDLED = REPO_ROOT / "raw" / "wachusett_90_tripod"
+SMALL = TEST_DATA / "sensorfusion" / "no_gyro.txt"
+FIELD = (
+    "kind: field_test\ndate: '2018-08-20'\n"
+    "observers:\n  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
+    "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
+)
+
+
+def _copy(work: Path, includes: tuple[str, ...]) -> Path:
+    """A copy of the repository whose ``Snakefile.part`` includes only ``includes``."""
+    work.mkdir(parents=True)
+    for name in ("Snakefile", "workflow", "config", "data", "profiles"):
+        src = REPO_ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, work / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, work / name)
+    lines = (work / "Snakefile").read_text().splitlines(keepends=True)
+    keep = [
+        ln
+        for ln in lines
+        if not ln.startswith("include:") or any(f"/{n}.smk" in ln for n in includes)
+    ]
+    (work / "Snakefile.part").write_text("".join(keep))
+    (work / "raw").mkdir()
+    return work
+
+
+def _run(work: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [str(BIN / "snakemake"), "-s", "Snakefile.part", "--cores", "2", *args],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def _planned(work: Path, *targets: str) -> set[str]:
+    proc = _run(work, "--dry-run", *targets)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-3000:]
+    return set(re.findall(r"^(?:local)?rule (\w+):", out, flags=re.M))
+
+
+def test_code_edits_rerun_exactly_the_stages_that_run_them(tmp_path):
+    work = _copy(tmp_path / "repo", FIELD_INCLUDES)
+    (work / "raw" / "small").mkdir()
+    (work / "raw" / "small" / "session.yaml").write_text(FIELD.format(a="A.txt", b="B.txt"))
+    for name in ("A.txt", "B.txt"):
+        shutil.copy(SMALL, work / "raw" / "small" / name)
+    first = _run(work, SUMMARY)
+    assert first.returncode == 0, (first.stdout + first.stderr)[-3000:]
+    assert _planned(work, SUMMARY) == set()
+
+    module = work / "workflow" / "sightline" / "field" / "intersect.py"
+    original = module.read_text()
+    module.write_text(original + "\n\ndef _unused_helper() -> int:\n    return 1\n")
+    planned = _planned(work, SUMMARY)
+    assert "intersect" in planned, planned
+    assert planned <= {"intersect", "field_metrics", "field_summary"}, planned
+    # the provenance names the code: after the run, the artifact's record has the new hash
+    rerun = _run(work, SUMMARY)
+    assert rerun.returncode == 0, (rerun.stdout + rerun.stderr)[-3000:]
+    assert _planned(work, SUMMARY) == set()
+    module.write_text(original)  # reverting is a change too
+    assert "intersect" in _planned(work, SUMMARY)
+    # an edit of the fusion package reruns fuse and what follows, and no ingest or validate
+    fusion = work / "workflow" / "sightline" / "fusion" / "pointing.py"
+    fusion.write_text(fusion.read_text() + "\n\n_UNUSED = 1\n")
+    planned = _planned(work, SUMMARY)
+    assert "fuse" in planned and not planned & {"ingest", "validate", "calibrate"}, planned
+
+
+def _wait_for(path: Path, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while not path.exists():
+        assert time.monotonic() < end, f"{path} did not appear in {seconds} s"
+        time.sleep(0.2)
+
+
+def _sightline_run(work: Path, *args: str, **kw) -> subprocess.Popen:
+    return subprocess.Popen(
+        [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1", *args],
+        cwd=work,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        **kw,
+    )
+
+
+def _reports(work: Path) -> dict[str, bytes]:
+    return {
+        str(p.relative_to(work)): p.read_bytes() for p in sorted((work / "reports").rglob("*.csv"))
+    }
+
+
+def test_a_killed_run_recovers_by_itself(tmp_path):
+    includes = ("common", "sessions", "io", "validation")
+    runs = {}
+    for name in ("killed", "clean"):
+        work = _copy(tmp_path / name, includes)
+        shutil.copytree(BUNDLED, work / "raw" / "bundled")
+        runs[name] = work
+    work = runs["killed"]
+    first = _sightline_run(work)
+    # kill -9 once the first job has started (its log exists), before the run is done
+    _wait_for(work / "intermediate" / "bundled", 300)
+    time.sleep(2)
+    second = subprocess.run(
+        [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1"],
+        cwd=work,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert second.returncode == 2, second.stdout + second.stderr
+    assert "another Sightline run is in progress" in second.stderr
+    assert first.poll() is None, "the first run ended before it could be killed"
+    os.killpg(first.pid, signal.SIGKILL)
+    first.wait(timeout=60)
+    # plain `sightline run` (what `make` runs) completes: stale lock removed, cut-off jobs rerun
+    again = _sightline_run(work)
+    out, _ = again.communicate(timeout=900)
+    assert again.returncode == 0, out[-4000:]
+    clean = _sightline_run(runs["clean"])
+    out_clean, _ = clean.communicate(timeout=900)
+    assert clean.returncode == 0, out_clean[-4000:]
+    recovered, expected = _reports(work), _reports(runs["clean"])
+    assert expected and recovered.keys() == expected.keys()
+    assert recovered == expected  # the same machine: byte-identical
