@@ -190,7 +190,8 @@ def test_summary_table_one_row_per_session_and_method(paper_values):
     }
     obs = {"zeta": ["A", "B"], "alpha": ["A", "B"]}
     refs = {"zeta": "deg90_portrait", "alpha": None}
-    df = summary_table(metrics, obs, refs, paper_values, {"broken": "raw/broken/session.yaml: x"})
+    failed = {"broken": {"failed_stage": "check_session", "error": "raw/broken/session.yaml: x"}}
+    df = summary_table(metrics, obs, refs, paper_values, failed)
     assert df.select("session", "method").rows() == [
         ("alpha", "2d"),
         ("alpha", "ls3d"),
@@ -221,6 +222,7 @@ def test_summary_table_one_row_per_session_and_method(paper_values):
     assert z["surveyed_abs_error_m"] == 0.5 and z["n_excluded"] == 2
     b = df.filter(pl.col("session") == "broken").row(0, named=True)
     assert b["status"] == "failed" and "session.yaml" in b["error"]
+    assert b["failed_stage"] == "check_session"
 
 
 # --------------------------------------------------------------------------------------------
