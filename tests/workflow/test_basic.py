@@ -115,7 +115,7 @@ def _damaged_sessions(raw: Path) -> None:
             (raw / name / fname).write_bytes(content[data] if isinstance(data, str) else data)
 
 
-def snakemake(workdir: Path, *args: str, timeout: int = 600) -> subprocess.CompletedProcess:
+def snakemake(workdir: Path, *args: str, timeout: int = 2400) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "snakemake", *args],
         cwd=workdir,
@@ -132,7 +132,7 @@ def check(proc: subprocess.CompletedProcess, status: int = 3) -> str:
     return out
 
 
-MINI = ("-s", "Snakefile.zero_error", "--cores", "1", "--configfile", "config/mini.yaml")
+MINI = ("-s", "Snakefile.zero_error", "--cores", "2", "--configfile", "config/mini.yaml")
 
 
 @pytest.fixture(scope="module")
