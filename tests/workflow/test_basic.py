@@ -45,6 +45,8 @@ FIELD = (
     "kind: field_test\ndate: '2018-08-20'\n"
     "observers:\n  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
     "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
+    # the log is sampled at 50 Hz: the default 25 Hz low-pass needs more
+    "params: {{calibration: {{lowpass: {{cutoff_hz: 10.0}}}}}}\n"
 )
 #: session -> (session.yaml, {file: bytes}, expected failed_stage or None, text in the error)
 DAMAGED = {

@@ -33,6 +33,8 @@ FIELD = (
     "kind: field_test\ndate: '2018-08-20'\n"
     "observers:\n  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
     "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
+    # the log is sampled at 50 Hz: the default 25 Hz low-pass needs more
+    "params: {{calibration: {{lowpass: {{cutoff_hz: 10.0}}}}}}\n"
 )
 
 
@@ -56,6 +58,12 @@ def _copy(work: Path, includes: tuple[str, ...]) -> Path:
     return work
 
 
+def _env(work: Path) -> dict[str, str]:
+    """The environment of a run in ``work``: its own copy of the package comes first (the
+    virtual environment's editable install points at the repository's)."""
+    return {**os.environ, "PYTHONPATH": str(work / "workflow")}
+
+
 def _run(work: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
     return subprocess.run(
         [str(BIN / "snakemake"), "-s", "Snakefile.part", "--cores", "2", *args],
@@ -63,6 +71,7 @@ def _run(work: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProc
         capture_output=True,
         text=True,
         timeout=timeout,
+        env=_env(work),
     )
 
 
@@ -81,6 +90,11 @@ def test_code_edits_rerun_exactly_the_stages_that_run_them(tmp_path):
         shutil.copy(SMALL, work / "raw" / "small" / name)
     first = _run(work, SUMMARY)
     assert first.returncode == 0, (first.stdout + first.stderr)[-3000:]
+    # (the run used the copy's package: its provenance names the copy's files)
+    from sightline.provenance import read_provenance
+
+    code = read_provenance(work / "intermediate" / "small" / "intersections.parquet")["code"]
+    assert "workflow/sightline/field/intersect.py" in code
     assert _planned(work, SUMMARY) == set()
 
     module = work / "workflow" / "sightline" / "field" / "intersect.py"
