@@ -1,6 +1,11 @@
 # Shared helpers for every stage family (paths, session discovery, per-session parameters).
+# Every rule's run: block is run_stage(...) and its params include code=code_of(adapter):
+# the adapter is imported when the job runs, its code fingerprint is a param (code edits rerun
+# exactly the stages that run the edited module) and per-session failures become records.
 from pathlib import Path
 
+from sightline.adapters.runner import code_param as code_of
+from sightline.adapters.runner import run_stage
 from sightline.sessions.discovery import discover_sessions, load_schema, session_config
 
 RAW = config["paths"]["raw_dir"]
@@ -42,3 +47,14 @@ def simulated_sessions():
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
     return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+
+
+def report_failed_sessions():
+    """Print one line per failed session of the field summary; exit 3 when there is one."""
+    from sightline.failures import failure_lines
+
+    lines = failure_lines(f"{REPORTS}/field_tests/summary.csv")
+    for line in lines:
+        print(line)
+    if lines:
+        raise SystemExit(3)
