@@ -154,6 +154,11 @@ intersection:                     # per session: lines of sight -> target estima
 metrics:                          # per session and summary: error statistics and figures
   cep_levels: [0.5, 0.95]         # CEP probabilities (columns cep50_m, cep95_m), fraction
   ellipse_confidence: 0.95        # probability inside the error ellipses drawn in the figures, fraction
+  uncertainty:                    # errors that do not average out over a session: the 95 % ellipse of the mean estimate (docs/field_tests.md)
+    gps_bias_sigma_m: 2.9         # slow GPS offset of each observer per horizontal axis, not divided by the fixes (report Figs. 6-2/6-3: mean offset 3.6 m = sigma sqrt(pi/2)), m
+    heading_bias_sigma_deg: 1.5   # heading error of each observer left after magnetometer calibration (0.5 uT residual offset on a 20 uT horizontal field), deg
+    heading_bias_uncalibrated_sigma_deg: 20.0  # the same without a magnetometer calibration session (hard iron of tens of uT), deg
+    batches: 10                   # batches of epochs for the scatter of the mean (batch means), count
 
 validation:                       # ingest + validate stages: what a usable log is (README "Validation")
   required_streams:               # streams each session kind needs (acc, gyr, mag, gps, ori); gyr optional for field tests

@@ -89,10 +89,12 @@ rule field_metrics:
         observers_csv=f"{FIELD_REPORTS}/{{session}}/observers.csv",
         comparison_csv=f"{FIELD_REPORTS}/{{session}}/comparison.csv",
         figure=f"{FIELD_REPORTS}/{{session}}/intersections.png",
+        geojson=f"{FIELD_REPORTS}/{{session}}/target.geojson",
     log:
         f"{INTER}/{{session}}/logs/field_metrics.log",
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
+        intersection=lambda w: session_params(w.session, "intersection"),
         session=lambda w: field_adapter.session_info(
             SESSIONS[w.session],
             "target",
@@ -100,6 +102,7 @@ rule field_metrics:
             "window_s",
             "paper_ref",
             "description",
+            "calibration",
         ),
     run:
         field_adapter.run_metrics(input, output, params, wildcards, log)

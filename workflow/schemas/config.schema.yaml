@@ -812,9 +812,41 @@ properties:
     type: object
     additionalProperties: false
     required:
+    - uncertainty
     - cep_levels
     - ellipse_confidence
     properties:
+      uncertainty:
+        description: Errors that do not average out over a session (95 % ellipse of the mean).
+        type: object
+        additionalProperties: false
+        required:
+        - gps_bias_sigma_m
+        - heading_bias_sigma_deg
+        - heading_bias_uncalibrated_sigma_deg
+        - batches
+        properties:
+          gps_bias_sigma_m:
+            description: 'slow GPS offset of each observer per horizontal axis, not divided by the fixes
+              (report Figs. 6-2/6-3: mean offset 3.6 m = sigma sqrt(pi/2)) (m)'
+            type: number
+            exclusiveMinimum: 0
+          heading_bias_sigma_deg:
+            description: heading error of each observer left after magnetometer calibration (0.5 uT residual
+              offset on a 20 uT horizontal field) (deg)
+            type: number
+            exclusiveMinimum: 0
+            maximum: 90
+          heading_bias_uncalibrated_sigma_deg:
+            description: the same without a magnetometer calibration session (hard iron of tens of uT)
+              (deg)
+            type: number
+            exclusiveMinimum: 0
+            maximum: 90
+          batches:
+            description: batches of epochs for the scatter of the mean (batch means) (count)
+            type: integer
+            minimum: 2
       cep_levels:
         description: CEP probabilities (columns cep50_m, cep95_m) (fraction)
         type: array

@@ -329,6 +329,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
                 "observers_csv": "observers.csv",
                 "comparison_csv": "comparison.csv",
                 "figure": "intersections.png",
+                "geojson": "target.geojson",
             }.items()
         }
     )
@@ -342,7 +343,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
             "paper_values": paper,
         },
         out,
-        {"metrics": cfg["metrics"], "session": sess},
+        {"metrics": cfg["metrics"], "intersection": cfg["intersection"], "session": sess},
         w,
         [str(inter / "m.log")],
     )
@@ -416,7 +417,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
             "paper_values": paper,
         },
         out,
-        {"metrics": cfg["metrics"], "session": sess},
+        {"metrics": cfg["metrics"], "intersection": cfg["intersection"], "session": sess},
         w,
         [str(inter / "m.log")],
     )

@@ -334,6 +334,37 @@ def _observer_positions(
     return p, np.full(p.shape, float(surveyed_sigma_m))
 
 
+def group_lines(
+    grp: pl.DataFrame,
+    poses: Mapping[str, pl.DataFrame],
+    positions: str,
+    surveyed_sigma_m: float,
+    target_enu: NDArray[np.float64] | None = None,
+    surveyed: Mapping[str, Mapping[str, float]] | None = None,
+) -> tuple[list[str], LineSet] | None:
+    """The observers and lines of sight of one set's paired epochs from one position source.
+
+    ``grp`` holds the set's rows of ``pairs.parquet`` in epoch order; None when the surveyed
+    positions cannot be formed (no target, or an observer without ``surveyed``).
+    """
+    observers, cols = _set_lines(grp, poses)
+    where = _observer_positions(
+        positions, cols, observers, poses, surveyed_sigma_m, target_enu, surveyed or {}
+    )
+    if where is None:
+        return None
+    p, sig_p = where
+    lines = LineSet(
+        p,
+        cols["azimuth_deg"],
+        cols["elevation_deg"],
+        sig_p,
+        cols["sigma_azimuth_deg"],
+        cols["sigma_elevation_deg"],
+    )
+    return observers, lines
+
+
 def _solution_frame(
     grp: pl.DataFrame,
     method: str,
@@ -418,28 +449,17 @@ def intersect_session(
     surveyed = surveyed or {}
     for sid in sorted(pairs["set_id"].unique().to_list()) if pairs.height else []:
         grp = pairs.filter(pl.col("set_id") == sid).sort("epoch")
-        observers, cols = _set_lines(grp, poses)
         for positions in cfg.positions:
-            where = _observer_positions(
-                positions, cols, observers, poses, cfg.surveyed_sigma_m, target_enu, surveyed
-            )
-            if where is None:
+            found = group_lines(grp, poses, positions, cfg.surveyed_sigma_m, target_enu, surveyed)
+            if found is None:
                 counts["skipped"][f"{sid}/*/surveyed"] = (
                     "no target or no surveyed position for every observer of the set"
                 )
                 continue
-            p, sig_p = where
-            lines = LineSet(
-                p,
-                cols["azimuth_deg"],
-                cols["elevation_deg"],
-                sig_p,
-                cols["sigma_azimuth_deg"],
-                cols["sigma_elevation_deg"],
-            )
+            lines = found[1]
             for method in cfg.methods:
                 sol = solve_lines(lines, method, cfg.min_angle_deg)
-                frames.append(_solution_frame(grp, method, positions, sol, p, origin))
+                frames.append(_solution_frame(grp, method, positions, sol, lines.p, origin))
                 counts["groups"][f"{sid}/{method}/{positions}"] = _group_counts(sol)
     out = pl.concat(frames) if frames else pl.DataFrame(schema=INTERSECTIONS_SCHEMA)
     return out.sort(["set_id", "method", "positions", "epoch"]), counts

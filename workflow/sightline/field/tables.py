@@ -11,10 +11,11 @@ from typing import Any
 import numpy as np
 import polars as pl
 
+from sightline.field import estimate as est
 from sightline.field import metrics as mx
 from sightline.field.session import in_window, joint_set, origin_of, paper_entry, target_of
 from sightline.report.prose import prose
-from sightline.settings.field import Metrics
+from sightline.settings.field import Intersection, Metrics
 
 #: Observer columns repeated in each metrics row as ``<observer>_<column>``.
 OBS_COLUMNS_IN_METRICS = (
@@ -70,6 +71,15 @@ OBSERVER_HTML_COLUMNS = [
 #: Columns of the summary table, in order: keys, the GPS-position statistics of the joint set
 #: (the CEP columns follow), excluded solutions, the surveyed-position twins, the report's.
 SUMMARY_KEYS = ["session", "method", "status"]
+#: The estimate (mean of the epochs) and the 95 % ellipse of the mean (``field.estimate``).
+SUMMARY_ESTIMATE = [
+    "est_lat_deg",
+    "est_lon_deg",
+    "est_alt_m",
+    "ellipse95_a_m",
+    "ellipse95_b_m",
+    "ellipse95_azimuth_deg",
+]
 SUMMARY_OBSERVED = ["n_epochs", "sigma_lat_m", "sigma_lon_m", "abs_error_m"]
 SUMMARY_PREDICTED = ["pred_sigma_lat_m", "pred_sigma_lon_m", "angle_deg"]
 #: The statistics repeated with the surveyed observer positions (``surveyed_<column>``).
@@ -138,10 +148,13 @@ def metrics_rows(
     origin: tuple[float, float, float],
     cfg: Metrics,
     sess: Mapping[str, Any],
+    lines_from: tuple[pl.DataFrame, Mapping[str, pl.DataFrame], float] | None = None,
 ) -> list[dict[str, Any]]:
     """One ``metrics.csv`` row per observer set, method and position source, in group order.
 
-    Each row holds the group's ``solution_stats`` (CEP at ``cfg.cep_levels``), the truth, and
+    Each row holds the group's ``solution_stats`` (CEP at ``cfg.cep_levels``), the estimate
+    and its 95 % ellipse (:func:`sightline.field.estimate.group_estimate`, from ``lines_from``
+    = (pairs, poses, ``intersection.surveyed_sigma_m``); NaN without it), the truth, and
     ``OBS_COLUMNS_IN_METRICS`` of each observer of the set.
     """
     target = target_of(sess.get("target"))
@@ -150,6 +163,11 @@ def metrics_rows(
     for key, grp in sols.group_by(["set_id", "method", "positions"], maintain_order=True):
         sid, method, positions = key
         st = mx.solution_stats(grp, origin, target, levels)
+        if lines_from is not None:
+            pairs, poses, surveyed_sigma_m = lines_from
+            st |= est.group_estimate(grp, pairs, poses, sess, cfg.uncertainty, surveyed_sigma_m, st)
+        else:
+            st |= dict.fromkeys(est.ESTIMATE_COLUMNS, float("nan"))
         row = {"session": sess["session"], "set_id": sid, "method": method}
         row |= {"positions": positions, "n_obs": int(grp["n_obs"][0]), **st}
         row |= {
@@ -171,6 +189,7 @@ def session_metrics(
     gps: Mapping[str, pl.DataFrame],
     cfg: Metrics,
     sess: Mapping[str, Any],
+    intersection: Intersection | None = None,
 ) -> tuple[pl.DataFrame, pl.DataFrame]:
     """Metrics rows (one per set x method x positions) and observer rows of one session.
 
@@ -185,7 +204,10 @@ def session_metrics(
     cfg : sightline.settings.field.Metrics
         The ``metrics`` config section (``cep_levels``).
     sess : mapping
-        ``session``, ``observers``, ``target``, ``surveyed``, ``window_s`` (``session_info``).
+        ``session``, ``observers``, ``target``, ``surveyed``, ``window_s``, ``calibration``
+        (``session_info``).
+    intersection : sightline.settings.field.Intersection, optional
+        The ``intersection`` section (``surveyed_sigma_m``; its defaults when absent).
 
     Returns
     -------
@@ -196,7 +218,8 @@ def session_metrics(
     """
     obs_rows = observer_rows(pairs, poses, gps, sess)
     origin = origin_of(next(iter(poses.values())))
-    rows = metrics_rows(sols, obs_rows, origin, cfg, sess)
+    surveyed_sigma_m = (intersection or Intersection()).surveyed_sigma_m
+    rows = metrics_rows(sols, obs_rows, origin, cfg, sess, (pairs, poses, surveyed_sigma_m))
     metrics = pl.DataFrame(rows) if rows else pl.DataFrame({"session": []})
     if rows:
         metrics = metrics.sort(["set_id", "method", "positions"])
@@ -319,6 +342,7 @@ def summary_schema(cep_cols: Sequence[str]) -> dict[str, Any]:
     """Column types of the summary table, in order."""
     columns = [
         *SUMMARY_KEYS,
+        *SUMMARY_ESTIMATE,
         *SUMMARY_OBSERVED,
         *cep_cols,
         *SUMMARY_PREDICTED,
@@ -345,8 +369,8 @@ def _summary_row(
     r = gps_row
     sigma = paper.get("sigma") or [None, None]
     row = {"session": session, "method": r["method"], "status": "ok"}
-    for c in (*SUMMARY_OBSERVED, *cep_cols, *SUMMARY_PREDICTED):
-        row[c] = r[c]
+    for c in (*SUMMARY_ESTIMATE, *SUMMARY_OBSERVED, *cep_cols, *SUMMARY_PREDICTED):
+        row[c] = r.get(c)
     row["n_excluded"] = r["n_solutions"] - r["n_epochs"]
     for c in SUMMARY_SURVEYED:
         row[f"surveyed_{c}"] = surveyed_row.get(c)
@@ -365,7 +389,9 @@ def summary_table(
     """One row per field session and method (GPS positions, joint observer set), sorted.
 
     Failed sessions (unusable ``session.yaml``) get one row with ``status = failed`` and the
-    error. The report's values (``paper_*``) stand beside each bundled test.
+    error. The report's values (``paper_*``) stand beside each bundled test. A value that does
+    not exist (the errors of a session without a target, the altitude of a 2-D estimate) is
+    null (an empty CSV cell), not NaN.
     """
     rows: list[dict[str, Any]] = []
     cep_cols: list[str] = []
@@ -382,4 +408,5 @@ def summary_table(
     schema = summary_schema(cep_cols)
     full = [{k: r.get(k) for k in schema} for r in rows]
     df = pl.DataFrame(full, schema=schema, orient="row")
+    df = df.with_columns(pl.col(c).fill_nan(None) for c, t in schema.items() if t == pl.Float64)
     return df.sort(["session", "method"], nulls_last=True)

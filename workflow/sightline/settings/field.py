@@ -106,10 +106,46 @@ class Intersection(Section):
 
 
 @dataclass(frozen=True)
+class EstimateUncertainty(Section):
+    """``metrics.uncertainty``: the errors that do not average out over a session, for the
+    95 % ellipse of the mean estimate (docs/field_tests.md "The estimate and its ellipse")."""
+
+    DESCRIPTION = "Errors that do not average out over a session (95 % ellipse of the mean)."
+    gps_bias_sigma_m: float = setting(
+        2.9,
+        "m",
+        "slow GPS offset of each observer per horizontal axis, not divided by the fixes "
+        "(report Figs. 6-2/6-3: mean offset 3.6 m = sigma sqrt(pi/2))",
+        **POS,
+    )
+    heading_bias_sigma_deg: float = setting(
+        1.5,
+        "deg",
+        "heading error of each observer left after magnetometer calibration (0.5 uT residual "
+        "offset on a 20 uT horizontal field)",
+        exclusiveMinimum=0,
+        maximum=90,
+    )
+    heading_bias_uncalibrated_sigma_deg: float = setting(
+        20.0,
+        "deg",
+        "the same without a magnetometer calibration session (hard iron of tens of uT)",
+        exclusiveMinimum=0,
+        maximum=90,
+    )
+    batches: int = setting(
+        10, "count", "batches of epochs for the scatter of the mean (batch means)", minimum=2
+    )
+
+
+@dataclass(frozen=True)
 class Metrics(Section):
     """``metrics``: error statistics and figures, per session and in the summary."""
 
     DESCRIPTION = "Per session and summary: error statistics and figures."
+    uncertainty: EstimateUncertainty = setting(
+        EstimateUncertainty, "", "errors that do not average out (95 % ellipse of the mean)"
+    )
     cep_levels: tuple[float, ...] = setting(
         (0.5, 0.95),
         "fraction",

@@ -8,6 +8,7 @@ the figures and the HTML page.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -18,6 +19,7 @@ import yaml
 from sightline.adapters.common import param, relpath, stage_log
 from sightline.adapters.field.stages import read_by_observer
 from sightline.field import figures as fig
+from sightline.field import geojson as gj
 from sightline.field import gps_static as gs
 from sightline.field import pages
 from sightline.field import scene as sc
@@ -25,7 +27,7 @@ from sightline.field import session as fs
 from sightline.field import tables as tb
 from sightline.provenance import provenance_record
 from sightline.report.tables import write_csv, write_html_page
-from sightline.settings.field import Metrics
+from sightline.settings.field import Intersection, Metrics
 
 
 def _paper_values(path: str | Path) -> dict[str, Any]:
@@ -50,24 +52,30 @@ def run_metrics(input, output, params, wildcards, log) -> None:
     """Rule ``field_metrics``: intersections -> metrics / observers / comparison tables, figure.
 
     Params: ``metrics`` (config section, as :class:`~sightline.settings.field.Metrics`),
-    ``session`` (``session``, ``observers``, ``target``, ``surveyed``, ``window_s``,
-    ``paper_ref``, ``description``).
+    ``intersection`` (for ``surveyed_sigma_m``), ``session`` (``session``, ``observers``,
+    ``target``, ``surveyed``, ``window_s``, ``paper_ref``, ``description``, ``calibration``).
+    Writes ``target.geojson`` (:mod:`sightline.field.geojson`) beside the tables.
     """
     with stage_log(log, "field_metrics") as logger:
         cfg = Metrics.from_mapping(param(params, "metrics"), "metrics")
+        isect = Intersection.from_mapping(param(params, "intersection", {}), "intersection")
         sess = dict(param(params, "session"))
         observers = list(sess["observers"])
         poses = read_by_observer(observers, param(input, "poses"))
         gps = read_by_observer(observers, param(input, "gps"))
         sols = pl.read_parquet(param(input, "intersections"))
         pairs = pl.read_parquet(param(input, "pairs"))
-        metrics, obs = tb.session_metrics(sols, pairs, poses, gps, cfg, sess)
+        metrics, obs = tb.session_metrics(sols, pairs, poses, gps, cfg, sess, isect)
         paper = fs.paper_entry(_paper_values(param(input, "paper_values")), sess.get("paper_ref"))
         jset = fs.joint_set(observers)
         comp = tb.comparison_table(metrics, obs, paper, jset)
         write_csv(metrics, output.metrics_csv)
         write_csv(obs, output.observers_csv)
         write_csv(comp, output.comparison_csv)
+        geo = gj.target_geojson(
+            wildcards.session, metrics, obs, jset, fs.target_of(sess.get("target"))
+        )
+        Path(output.geojson).write_text(json.dumps(geo, indent=1, allow_nan=False) + "\n")
 
         origin, ref, truth = sc.scene_frame(poses, sess.get("target"))
         obs_xy = sc.observer_clouds(gps, jset.split("+"), origin, ref, sess.get("window_s"))

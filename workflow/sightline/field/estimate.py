@@ -1,0 +1,287 @@
+"""The estimate of an (unknown) target and the 95 % ellipse of that estimate.
+
+The estimate of a solution group is the mean of its included epoch solutions. Its covariance
+sums the errors that do *not* average out over a session:
+
+* the epoch scatter, as the covariance of the mean by batch means (the epochs are split into
+  ``batches`` consecutive batches; the covariance of the batch means divided by their number),
+  which accounts for the autocorrelation of hand sway, fusion error and GPS wander;
+* each observer's slow GPS offset, a prior of ``gps_bias_sigma_m`` per horizontal axis (the
+  offset of a phone's fix from the truth stays for minutes: it is not divided by the number of
+  fixes), or ``surveyed_sigma_m`` for tape-measure positions;
+* each observer's heading error left after calibration, a prior of ``heading_bias_sigma_deg``
+  (``heading_bias_uncalibrated_sigma_deg`` without a magnetometer calibration session).
+
+The biases reach the estimate through the Jacobian of the mean solution with respect to a
+constant offset of each observer's east / north position and azimuth, by central differences
+of the same intersection method over the same epochs (so a walking observer's changing
+geometry is included). ``C = C_scatter + J S J^T`` (east, north), and the 95 % ellipse has
+semi-axes ``sqrt(chi2_2(0.95) lambda)`` and the major axis' azimuth clockwise from north.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import polars as pl
+from numpy.typing import NDArray
+
+from sightline import uncertainty as unc
+from sightline.field.intersect import LineSet, group_lines, solve_lines
+from sightline.field.session import origin_of, target_enu_of, target_of
+from sightline.settings.field import EstimateUncertainty
+
+#: Probability of the ellipse of the mean estimate.
+ELLIPSE_PROB = 0.95
+#: Central-difference steps of the bias Jacobian: position (m) and azimuth (deg).
+STEP_M = 0.5
+STEP_DEG = 0.05
+
+#: Columns added to each metrics row by :func:`estimate_columns`.
+ESTIMATE_COLUMNS = (
+    "est_lat_deg",
+    "est_lon_deg",
+    "est_alt_m",
+    "est_cov_ee_m2",
+    "est_cov_en_m2",
+    "est_cov_nn_m2",
+    "ellipse95_a_m",
+    "ellipse95_b_m",
+    "ellipse95_azimuth_deg",
+    "n_eff_epochs",
+    "sigma_scatter_m",
+    "sigma_position_bias_m",
+    "sigma_heading_bias_m",
+)
+
+
+def batch_means_cov(en_m: NDArray[np.float64], batches: int) -> NDArray[np.float64]:
+    """Covariance (2, 2) m^2 of the mean of correlated epochs (E, 2), by batch means.
+
+    The epochs (in time order) are split into ``min(batches, E // 2)`` consecutive batches;
+    the sample covariance of the batch means divided by their number estimates the covariance
+    of the overall mean. With fewer than 4 epochs it is the white-noise value ``cov / E``
+    (NaN for fewer than 2).
+    """
+    x = np.asarray(en_m, float)
+    e = len(x)
+    if e < 2:
+        return np.full((2, 2), np.nan)
+    b = min(int(batches), e // 2)
+    if b < 2:
+        return np.cov(x.T) / e
+    means = np.array([chunk.mean(axis=0) for chunk in np.array_split(x, b)])
+    return np.cov(means.T, ddof=1) / b
+
+
+def bias_jacobian(lines: LineSet, method: str, included: NDArray[np.bool_]) -> NDArray:
+    """Jacobian (2, 3K) of the mean (east, north) of the included epochs with respect to a
+    constant offset of each observer's east, north (m) and azimuth (rad), in that order.
+
+    Central differences of :func:`sightline.field.intersect.solve_lines` with steps
+    ``STEP_M`` and ``STEP_DEG``; ``included`` (E,) selects the epochs of the estimate.
+    """
+    k = lines.n_lines
+    jac = np.zeros((2, 3 * k))
+
+    def mean_en(p: NDArray, az: NDArray) -> NDArray:
+        ls = LineSet(p, az, lines.el, lines.sig_pos, lines.sig_az, lines.sig_el)
+        sol = solve_lines(ls, method, 0.0)
+        return np.array([np.nanmean(sol["e_m"][included]), np.nanmean(sol["n_m"][included])])
+
+    for j in range(k):
+        for axis in (0, 1):
+            d = np.zeros_like(lines.p)
+            d[:, j, axis] = STEP_M
+            jac[:, 3 * j + axis] = (
+                mean_en(lines.p + d, lines.az) - mean_en(lines.p - d, lines.az)
+            ) / (2 * STEP_M)
+        d_az = np.zeros_like(lines.az)
+        d_az[:, j] = STEP_DEG
+        plus, minus = mean_en(lines.p, lines.az + d_az), mean_en(lines.p, lines.az - d_az)
+        jac[:, 3 * j + 2] = (plus - minus) / (2 * np.radians(STEP_DEG))
+    return jac
+
+
+def bias_covariances(
+    jac: NDArray[np.float64], position_sigma_m: Sequence[float], heading_sigma_deg: Sequence[float]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Covariances (2, 2) m^2 of the mean from the observers' position and heading biases.
+
+    ``jac`` (2, 3K) from :func:`bias_jacobian`; ``position_sigma_m`` (K,) per horizontal axis,
+    ``heading_sigma_deg`` (K,). Returns (position part, heading part).
+    """
+    k = jac.shape[1] // 3
+    pos_var = np.repeat(np.asarray(position_sigma_m, float) ** 2, 2)
+    pos_cols = np.array([3 * j + a for j in range(k) for a in (0, 1)])
+    head_cols = np.arange(k) * 3 + 2
+    jp, jh = jac[:, pos_cols], jac[:, head_cols]
+    head_var = np.radians(np.asarray(heading_sigma_deg, float)) ** 2
+    return jp @ np.diag(pos_var) @ jp.T, jh @ np.diag(head_var) @ jh.T
+
+
+def ellipse95(cov_en: NDArray[np.float64]) -> tuple[float, float, float]:
+    """95 % semi-axes (m) and major-axis azimuth (deg clockwise from north, [0, 180)) of a
+    (2, 2) east-north covariance; NaN when it is not finite."""
+    c = np.asarray(cov_en, float)
+    if not np.all(np.isfinite(c)):
+        return float("nan"), float("nan"), float("nan")
+    a, b, az = unc.error_ellipse(c, prob=ELLIPSE_PROB)
+    return float(a), float(b), float(az)
+
+
+def heading_sigmas_deg(
+    observers: Sequence[str], calibration: Mapping[str, Any] | None, cfg: EstimateUncertainty
+) -> list[float]:
+    """The heading-bias prior of each observer: calibrated when the session names a
+    magnetometer calibration session (session.yaml ``calibration.magnetometer``)."""
+    calibrated = bool((calibration or {}).get("magnetometer"))
+    sigma = cfg.heading_bias_sigma_deg if calibrated else cfg.heading_bias_uncalibrated_sigma_deg
+    return [float(sigma)] * len(observers)
+
+
+def mean_covariance(
+    lines: LineSet,
+    method: str,
+    included: NDArray[np.bool_],
+    en_m: NDArray[np.float64],
+    position_sigma_m: Sequence[float],
+    heading_sigma_deg: Sequence[float],
+    batches: int,
+) -> dict[str, Any]:
+    """Covariance (2, 2) of the mean estimate and its parts.
+
+    Parameters
+    ----------
+    lines : LineSet
+        The group's lines of sight at its E epochs (the intersection stage's).
+    method : str
+        The intersection method of the group.
+    included : ndarray (E,) bool
+        The epochs in the estimate.
+    en_m : ndarray (n, 2)
+        The included solutions (east, north), m, in time order.
+    position_sigma_m, heading_sigma_deg : sequence (K,)
+        Bias priors of each observer (m per horizontal axis, deg).
+    batches : int
+        Batch count of :func:`batch_means_cov`.
+
+    Returns
+    -------
+    dict
+        ``cov`` (2, 2) m^2 and its parts ``scatter``, ``position``, ``heading`` (each (2, 2)),
+        and ``n_eff`` (the epochs' covariance trace over the scatter-of-the-mean trace).
+    """
+    scatter = batch_means_cov(en_m, batches)
+    if included.any():
+        jac = bias_jacobian(lines, method, included)
+        pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg)
+    else:
+        pos = head = np.full((2, 2), np.nan)
+    n = len(en_m)
+    raw = np.trace(np.cov(np.asarray(en_m, float).T)) if n >= 2 else np.nan
+    tr = np.trace(scatter)
+    n_eff = float(np.clip(raw / tr, 1.0, n)) if n >= 2 and tr > 0 else float(n)
+    return {
+        "cov": scatter + pos + head,
+        "scatter": scatter,
+        "position": pos,
+        "heading": head,
+        "n_eff": n_eff,
+    }
+
+
+def estimate_columns(
+    parts: Mapping[str, Any], mean_geo: Mapping[str, float], is_2d: bool
+) -> dict[str, float]:
+    """The ``ESTIMATE_COLUMNS`` of a metrics row from :func:`mean_covariance` and the mean
+    position (``mean_lat_deg, mean_lon_deg, mean_alt_m``); ``est_alt_m`` NaN for 2-D."""
+    cov = np.asarray(parts["cov"], float)
+    a, b, az = ellipse95(cov)
+
+    def rss(c: NDArray) -> float:
+        return float(np.sqrt(np.trace(c))) if np.all(np.isfinite(c)) else float("nan")
+
+    return {
+        "est_lat_deg": float(mean_geo["mean_lat_deg"]),
+        "est_lon_deg": float(mean_geo["mean_lon_deg"]),
+        "est_alt_m": float("nan") if is_2d else float(mean_geo["mean_alt_m"]),
+        "est_cov_ee_m2": float(cov[0, 0]),
+        "est_cov_en_m2": float(cov[0, 1]),
+        "est_cov_nn_m2": float(cov[1, 1]),
+        "ellipse95_a_m": a,
+        "ellipse95_b_m": b,
+        "ellipse95_azimuth_deg": az,
+        "n_eff_epochs": float(parts["n_eff"]),
+        "sigma_scatter_m": rss(parts["scatter"]),
+        "sigma_position_bias_m": rss(parts["position"]),
+        "sigma_heading_bias_m": rss(parts["heading"]),
+    }
+
+
+def inside_ellipse(error_en_m: Sequence[float], a_m: float, b_m: float, azimuth_deg: float) -> bool:
+    """Whether an (east, north) offset from the estimate lies inside its ellipse."""
+    az = np.radians(azimuth_deg)
+    major = np.array([np.sin(az), np.cos(az)])
+    minor = np.array([-np.cos(az), np.sin(az)])
+    d = np.asarray(error_en_m, float)
+    return bool((d @ major / a_m) ** 2 + (d @ minor / b_m) ** 2 <= 1.0)
+
+
+def group_estimate(
+    group: pl.DataFrame,
+    pairs: pl.DataFrame,
+    poses: Mapping[str, pl.DataFrame],
+    sess: Mapping[str, Any],
+    cfg: EstimateUncertainty,
+    surveyed_sigma_m: float,
+    mean_geo: Mapping[str, float],
+) -> dict[str, float]:
+    """The estimate and its 95 % ellipse (``ESTIMATE_COLUMNS``) of one solution group.
+
+    Parameters
+    ----------
+    group : polars.DataFrame
+        The group's rows of ``intersections.parquet`` (one set, method, positions), in epoch
+        order.
+    pairs : polars.DataFrame
+        ``pairs.parquet`` (the lines of sight are rebuilt from it and the poses).
+    poses : mapping observer -> polars.DataFrame
+        ``pose.parquet`` of each observer.
+    sess : mapping
+        ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``).
+    cfg : EstimateUncertainty
+        The bias priors and the batch count (``metrics.uncertainty``).
+    surveyed_sigma_m : float
+        The position bias of tape-measure positions (``intersection.surveyed_sigma_m``).
+    mean_geo : mapping
+        ``mean_lat_deg, mean_lon_deg, mean_alt_m`` of the group
+        (:func:`sightline.field.metrics.solution_stats`).
+    """
+    sid, method, positions = (group[c][0] for c in ("set_id", "method", "positions"))
+    grp_pairs = pairs.filter(pl.col("set_id") == sid).sort("epoch")
+    origin = origin_of(next(iter(poses.values())))
+    t_enu = target_enu_of(target_of(sess.get("target")), origin, poses)
+    found = group_lines(
+        grp_pairs, poses, positions, surveyed_sigma_m, t_enu, sess.get("surveyed") or {}
+    )
+    included = group.sort("epoch")["included"].to_numpy()
+    if found is None or len(included) != found[1].n_epochs:
+        nan = float("nan")
+        return dict.fromkeys(ESTIMATE_COLUMNS, nan)
+    observers, lines = found
+    inc = group.sort("epoch").filter(pl.col("included"))
+    en = np.column_stack([inc["e_m"].to_numpy(), inc["n_m"].to_numpy()])
+    pos_sigma = cfg.gps_bias_sigma_m if positions == "gps" else surveyed_sigma_m
+    parts = mean_covariance(
+        lines,
+        method,
+        included,
+        en,
+        [pos_sigma] * len(observers),
+        heading_sigmas_deg(observers, sess.get("calibration"), cfg),
+        cfg.batches,
+    )
+    return estimate_columns(parts, mean_geo, method == "2d")
