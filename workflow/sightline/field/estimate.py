@@ -28,8 +28,8 @@ import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
-from sightline import uncertainty as unc
 from sightline.field.intersect import LineSet, group_lines, solve_lines
+from sightline.field.metrics import ellipse_from_cov
 from sightline.field.session import origin_of, target_enu_of, target_of
 from sightline.settings.field import EstimateUncertainty
 
@@ -125,11 +125,7 @@ def bias_covariances(
 def ellipse95(cov_en: NDArray[np.float64]) -> tuple[float, float, float]:
     """95 % semi-axes (m) and major-axis azimuth (deg clockwise from north, [0, 180)) of a
     (2, 2) east-north covariance; NaN when it is not finite."""
-    c = np.asarray(cov_en, float)
-    if not np.all(np.isfinite(c)):
-        return float("nan"), float("nan"), float("nan")
-    a, b, az = unc.error_ellipse(c, prob=ELLIPSE_PROB)
-    return float(a), float(b), float(az)
+    return ellipse_from_cov(cov_en, ELLIPSE_PROB)
 
 
 def heading_sigmas_deg(
@@ -221,13 +217,19 @@ def estimate_columns(
     }
 
 
-def inside_ellipse(error_en_m: Sequence[float], a_m: float, b_m: float, azimuth_deg: float) -> bool:
-    """Whether an (east, north) offset from the estimate lies inside its ellipse."""
+def ellipse_scale(error_en_m: Sequence[float], a_m: float, b_m: float, azimuth_deg: float) -> float:
+    """The factor by which an ellipse (semi-axes ``a_m``, ``b_m``, major axis at
+    ``azimuth_deg``) must be scaled to reach an (east, north) offset from its centre."""
     az = np.radians(azimuth_deg)
     major = np.array([np.sin(az), np.cos(az)])
-    minor = np.array([-np.cos(az), np.sin(az)])
+    minor = np.array([-major[1], major[0]])
     d = np.asarray(error_en_m, float)
-    return bool((d @ major / a_m) ** 2 + (d @ minor / b_m) ** 2 <= 1.0)
+    return float(np.hypot(d @ major / a_m, d @ minor / b_m))
+
+
+def inside_ellipse(error_en_m: Sequence[float], a_m: float, b_m: float, azimuth_deg: float) -> bool:
+    """Whether an (east, north) offset from the estimate lies inside its ellipse."""
+    return ellipse_scale(error_en_m, a_m, b_m, azimuth_deg) <= 1.0
 
 
 def group_estimate(

@@ -70,15 +70,18 @@ def _std(x: NDArray) -> float:
     return float(np.std(x, ddof=1)) if len(x) >= 2 else float("nan")
 
 
-def ellipse_from_cov(cov_en: NDArray[np.float64]) -> tuple[float, float, float]:
-    """1-sigma semi-axes (m) and major-axis azimuth (deg from north, [0, 180)) of a covariance.
+def ellipse_from_cov(
+    cov_en: NDArray[np.float64], prob: float = ONE_SIGMA_2D
+) -> tuple[float, float, float]:
+    """Semi-axes (m) and major-axis azimuth (deg from north, [0, 180)) of a covariance's
+    ellipse holding ``prob`` (1 sigma by default).
 
     ``cov_en`` is 2x2 in (east, north) order; NaN when it is not finite.
     """
     c = np.asarray(cov_en, float)
     if not np.all(np.isfinite(c)):
         return float("nan"), float("nan"), float("nan")
-    a, b, az = unc.error_ellipse(c, prob=ONE_SIGMA_2D)
+    a, b, az = unc.error_ellipse(c, prob=prob)
     return float(a), float(b), float(az)
 
 
