@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from types import SimpleNamespace as NS
@@ -422,6 +423,59 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         [str(inter / "m.log")],
     )
     assert (Path(isect_out.intersections).read_bytes(), Path(out.figure).read_bytes()) == first
+
+    # the estimate, the 95 % ellipse of the mean and the map
+    est = {r["method"]: r for r in summary.iter_rows(named=True)}
+    for r in est.values():
+        for c in ("est_lat_deg", "est_lon_deg", "ellipse95_a_m", "ellipse95_b_m"):
+            assert np.isfinite(r[c]), c
+        # 2.9 m GPS offsets per observer do not average out: metres, not the 0.2 m scatter
+        assert r["ellipse95_b_m"] > 3.0 and r["ellipse95_a_m"] >= r["ellipse95_b_m"]
+        assert 0.0 <= r["ellipse95_azimuth_deg"] < 180.0
+    assert est["2d"]["est_alt_m"] is None and np.isfinite(est["ls3d"]["est_alt_m"])
+    roles = [f["properties"]["role"] for f in json.loads(Path(out.geojson).read_text())["features"]]
+    assert roles.count("truth") == 1 and roles.count("ellipse95") == 3
+
+    # the same session without a target: it runs, the estimate is the same, errors are empty
+    blind = {**sess, "target": None, "surveyed": dict.fromkeys(sess["surveyed"]), "paper_ref": None}
+    fa.run_intersect(
+        {"pairs": pair_out.pairs, "poses": poses},
+        isect_out,
+        {"intersection": cfg["intersection"], "session": blind},
+        w,
+        [str(inter / "intersect.log")],
+    )
+    out_b = NS(**{k: v.replace("/s1/", "/s2/") for k, v in vars(out).items()})
+    fa.run_metrics(
+        {
+            "intersections": isect_out.intersections,
+            "pairs": pair_out.pairs,
+            "poses": poses,
+            "gps": gps_files,
+            "paper_values": paper,
+        },
+        out_b,
+        {"metrics": cfg["metrics"], "intersection": cfg["intersection"], "session": blind},
+        NS(session="s2"),
+        [str(inter / "m.log")],
+    )
+    fa.run_summary(
+        {"metrics": [out_b.metrics_csv], "observers": [out_b.observers_csv], "paper_values": paper},
+        summ,
+        {"sessions": ["s2"], "observers": {"s2": ["A", "B"]}, "paper_refs": {}, "failed": {}},
+        [str(rep / "s.log")],
+    )
+    blind_summary = pl.read_csv(summ.csv)
+    assert blind_summary["method"].to_list() == ["2d", "ls3d", "ls3d_weighted"]
+    assert blind_summary["abs_error_m"].is_null().all()
+    assert blind_summary["surveyed_abs_error_m"].is_null().all()
+    for r in blind_summary.iter_rows(named=True):
+        assert r["est_lat_deg"] == pytest.approx(est[r["method"]]["est_lat_deg"], abs=1e-9)
+        assert r["ellipse95_a_m"] == pytest.approx(est[r["method"]]["ellipse95_a_m"], rel=1e-6)
+    roles = [
+        f["properties"]["role"] for f in json.loads(Path(out_b.geojson).read_text())["features"]
+    ]
+    assert "truth" not in roles and roles.count("estimate") == 3
 
     # gps_static on the same kind of fixes
     gs_out = NS(

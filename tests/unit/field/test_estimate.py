@@ -1,0 +1,119 @@
+"""The estimate of a field session and the 95 % ellipse of the mean (sightline.field.estimate)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from sightline import uncertainty as unc
+from sightline.field import estimate as est
+from sightline.field.intersect import LineSet, solve_lines
+from sightline.settings.field import EstimateUncertainty
+
+CHI2_95 = stats.chi2.ppf(0.95, 2)
+
+
+def _lines(p_en, az_deg, epochs=1):
+    """Constant horizontal lines of sight of K observers at ``epochs`` epochs."""
+    k = len(p_en)
+    p = np.zeros((epochs, k, 3))
+    p[:, :, :2] = np.asarray(p_en, float)
+    az = np.broadcast_to(np.asarray(az_deg, float), (epochs, k)).copy()
+    ones = np.ones((epochs, k))
+    return LineSet(p, az, 0 * ones, np.ones((epochs, k, 3)), ones, ones)
+
+
+def test_ellipse95_axes_and_azimuth():
+    a, b, az = est.ellipse95(np.diag([4.0, 1.0]))  # sigma east 2 m, north 1 m
+    assert a == pytest.approx(2.0 * np.sqrt(CHI2_95)) and b == pytest.approx(np.sqrt(CHI2_95))
+    assert az == pytest.approx(90.0)  # the major axis points east
+    _, _, az_n = est.ellipse95(np.diag([1.0, 9.0]))
+    assert az_n == pytest.approx(0.0) or az_n == pytest.approx(180.0)
+    assert np.isnan(est.ellipse95(np.full((2, 2), np.nan))[0])
+
+
+def test_batch_means_white_and_correlated():
+    rng = np.random.default_rng(1)
+    white = rng.normal(0, 1.0, (2000, 2))
+    cov = est.batch_means_cov(white, 20)
+    assert np.trace(cov) / 2 == pytest.approx(1.0 / 2000, rel=0.5)
+    # a random walk-like (AR(1), phi = 0.99) series: the mean is far less certain than 1/E
+    x = np.zeros((2000, 2))
+    for i in range(1, 2000):
+        x[i] = 0.99 * x[i - 1] + rng.normal(0, 1.0, 2)
+    iid = np.trace(np.cov(x.T)) / 2000
+    assert np.trace(est.batch_means_cov(x, 10)) > 5 * iid
+    assert np.isnan(est.batch_means_cov(np.zeros((1, 2)), 10)).all()
+
+
+def test_bias_jacobian_matches_the_analytic_2d_jacobian():
+    p_en = [[0.0, -30.0], [30.0, 0.0]]
+    az = [0.0, 270.0]
+    lines = _lines(p_en, az, epochs=5)
+    jac = est.bias_jacobian(lines, "2d", np.ones(5, bool))
+    ana = unc.intersection_2d_jacobian(np.array(p_en[0]), az[0], np.array(p_en[1]), az[1])
+    # columns (x_a, y_a, az_a, x_b, y_b, az_b): the same order as ours
+    np.testing.assert_allclose(jac, ana, rtol=1e-5, atol=1e-6)
+    # the 3-D least squares agrees for horizontal lines
+    jac3 = est.bias_jacobian(lines, "ls3d", np.ones(5, bool))
+    np.testing.assert_allclose(jac3, ana, rtol=1e-5, atol=1e-6)
+
+
+def test_biases_are_not_divided_by_the_number_of_epochs():
+    rng = np.random.default_rng(2)
+    out = {}
+    for epochs in (10, 1000):
+        lines = _lines([[0.0, -100.0], [100.0, 0.0]], [0.0, 270.0], epochs)
+        lines.az = lines.az + rng.normal(0, 0.5, lines.az.shape)
+        sol = solve_lines(lines, "2d", 0.0)
+        en = np.column_stack([sol["e_m"], sol["n_m"]])
+        out[epochs] = est.mean_covariance(
+            lines, "2d", np.ones(epochs, bool), en, [2.9, 2.9], [1.5, 1.5], 10
+        )
+    for part in ("position", "heading"):
+        np.testing.assert_allclose(out[10][part], out[1000][part], rtol=0.02, atol=0.1)
+    assert np.trace(out[1000]["scatter"]) < np.trace(out[10]["scatter"])
+    # at 100 m a 1.5 deg heading error moves each line 2.6 m: about 3.7 m in all
+    assert np.sqrt(np.trace(out[1000]["heading"])) == pytest.approx(
+        100 * np.radians(1.5) * np.sqrt(2), rel=0.05
+    )
+
+
+def test_heading_prior_depends_on_calibration():
+    cfg = EstimateUncertainty()
+    calibrated = est.heading_sigmas_deg(["A", "B"], {"magnetometer": "sweep"}, cfg)
+    assert calibrated == [cfg.heading_bias_sigma_deg] * 2
+    assert est.heading_sigmas_deg(["A"], None, cfg) == [cfg.heading_bias_uncalibrated_sigma_deg]
+
+
+def test_ellipse_covers_simulated_biases_95_percent():
+    """Monte Carlo of the model itself: constant GPS and heading biases drawn from the priors
+    plus correlated epoch noise; the truth is inside the 95 % ellipse ~95 % of the time."""
+    rng = np.random.default_rng(3)
+    truth_p = np.array([[0.0, -200.0], [150.0, 60.0], [-120.0, 90.0]])
+    true_az = np.degrees(np.arctan2(-truth_p[:, 0], -truth_p[:, 1]))  # observer -> origin
+    inside, trials, epochs = 0, 200, 60
+    for _ in range(trials):
+        bias_p = rng.normal(0, 2.9, (3, 2))
+        bias_az = rng.normal(0, 1.5, 3)
+        wander = np.cumsum(rng.normal(0, 0.05, (epochs, 3)), axis=0)  # correlated sway, deg
+        p = np.zeros((epochs, 3, 3))
+        p[:, :, :2] = truth_p + bias_p
+        az = true_az + bias_az + wander
+        ones = np.ones((epochs, 3))
+        lines = LineSet(p, az, 0 * ones, np.ones((epochs, 3, 3)), ones, ones)
+        sol = solve_lines(lines, "ls3d", 0.0)
+        en = np.column_stack([sol["e_m"], sol["n_m"]])
+        parts = est.mean_covariance(
+            lines, "ls3d", np.ones(epochs, bool), en, [2.9] * 3, [1.5] * 3, 10
+        )
+        a, b, azm = est.ellipse95(parts["cov"])
+        inside += est.inside_ellipse(-en.mean(axis=0), a, b, azm)
+    assert 0.90 <= inside / trials <= 0.99
+
+
+def test_inside_and_scale():
+    assert est.inside_ellipse([0.0, 2.9], 3.0, 1.0, 0.0)  # along the major axis (north)
+    assert not est.inside_ellipse([1.1, 0.0], 3.0, 1.0, 0.0)
+    assert est.ellipse_scale([2.0, 0.0], 4.0, 1.0, 90.0) == pytest.approx(0.5)
