@@ -206,3 +206,36 @@ def test_field_workflow_drop_in_and_reruns(tmp_path):
     assert planned_after("pose", "output_rate_hz", 5.0) == Counter(
         {"pose": 4, "pair": 2, "intersect": 2, "field_metrics": 2, "field_summary": 1}
     )
+
+
+def test_unknown_target_end_to_end(tmp_path):
+    """A bundled field test with its target: (and surveyed:) removed runs to the summary: it
+    has an estimate and a 95 % ellipse, empty error columns, and a target.geojson without a
+    truth whose ellipse polygon is valid and holds the estimate."""
+    import json
+
+    from shapely.geometry import Point, shape
+
+    spec = yaml.safe_load((REPO / "raw" / BUNDLED / "session.yaml").read_text())
+    calib = sorted(set((spec.get("calibration") or {}).values()))
+    work = tmp_path / "repo"
+    _copy_repo(work, [BUNDLED, *calib])
+    spec.pop("target")
+    spec.pop("paper_ref", None)
+    for obs in spec["observers"].values():
+        obs.pop("surveyed", None)
+    (work / "raw" / BUNDLED / "session.yaml").write_text(yaml.safe_dump(spec, sort_keys=False))
+    _smk(work, SUMMARY)
+    summary = _summary(work)
+    assert summary["status"].to_list() == ["ok"] * summary.height
+    assert summary["abs_error_m"].is_null().all()
+    for c in ("est_lat_deg", "est_lon_deg", "ellipse95_a_m", "ellipse95_b_m"):
+        assert summary[c].is_not_null().all(), c
+    fc = json.loads((work / "reports/field_tests" / BUNDLED / "target.geojson").read_text())
+    roles = [f["properties"]["role"] for f in fc["features"]]
+    assert "truth" not in roles and roles.count("observer") == 2
+    ests = [f for f in fc["features"] if f["properties"]["role"] == "estimate"]
+    ells = [f for f in fc["features"] if f["properties"]["role"] == "ellipse95"]
+    for e, p in zip(ests, ells, strict=True):
+        poly = shape(p["geometry"])
+        assert poly.is_valid and poly.contains(Point(e["geometry"]["coordinates"]))
