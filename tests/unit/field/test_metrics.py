@@ -443,7 +443,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
 
     # the same session without a target: it runs, the estimate is the same, errors are empty
     blind = {**sess, "target": None, "surveyed": dict.fromkeys(sess["surveyed"]), "paper_ref": None}
-    fa.run_intersect(
+    fa_intersect.run_intersect(
         {"pairs": pair_out.pairs, "poses": poses},
         isect_out,
         {"intersection": cfg["intersection"], "session": blind},
@@ -451,7 +451,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         [str(inter / "intersect.log")],
     )
     out_b = NS(**{k: v.replace("/s1/", "/s2/") for k, v in vars(out).items()})
-    fa.run_metrics(
+    fa_reports.run_metrics(
         {
             "intersections": isect_out.intersections,
             "pairs": pair_out.pairs,
@@ -464,7 +464,7 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
         NS(session="s2"),
         [str(inter / "m.log")],
     )
-    fa.run_summary(
+    fa_reports.run_summary(
         {"metrics": [out_b.metrics_csv], "observers": [out_b.observers_csv], "paper_values": paper},
         summ,
         {"sessions": ["s2"], "observers": {"s2": ["A", "B"]}, "paper_refs": {}, "failed": {}},
