@@ -176,6 +176,12 @@ validation:                       # ingest + validate stages: what a usable log 
   lon_range_deg: [-180.0, 180.0]  # accepted GPS longitudes, degrees
   alt_range_m: [-500.0, 9000.0]   # accepted GPS altitudes (NaN altitude is kept), metres
   reject_null_island: true        # drop fixes at exactly lat = lon = 0 (a receiver's "no fix"), bool
+  reject_gps_outliers: true       # drop GPS fixes far from the others or implying an impossible speed (docs/validation.md), bool
+  gps_outlier_spread_k: 5.0       # a fix farther from the median fix than k robust spreads (per-axis 1.4826 MAD) is an outlier, dimensionless
+  gps_outlier_floor_m: 50.0       # ... unless it is within this distance of the median fix, metres
+  gps_max_speed_mps: 3.0          # a fix implying a faster move from the previous accepted fix is an outlier (a brisk walk), m/s
+  gps_jitter_factor: 3.0          # speed check allowance: this many times the two fixes' accuracy radii in quadrature, dimensionless
+  gps_default_accuracy_m: 7.5     # accuracy radius (68 %) assumed for fixes that report none (Sensor Fusion logs), metres
   ori_norm_tolerance: 0.05        # rotation-vector quaternion rejected when | |q| - 1 | exceeds this, dimensionless
   max_nan_fraction: 0.5           # a required stream with a larger fraction of NaN rows is not usable, fraction
   gap_threshold_s: 0.5            # inertial streams: a step between samples longer than this is a gap, s
@@ -188,6 +194,8 @@ validation:                       # ingest + validate stages: what a usable log 
   kind_overrides:                 # per session kind, limits replacing the ones above (same keys and units)
     magnetometer_sweep:           # raw sweep readings include the hard-iron offset, which can nearly cancel the Earth's field
       mag_min_uT: 1.0             # so only near-zero readings (a dead sensor) are rejected, microtesla
+    gps_static:                   # the phone lies still on the marker
+      gps_max_speed_mps: 0.5      # a move faster than a slow drift (beyond the jitter allowance) is an outlier, m/s
 
 calibration:                      # calibrate stage (report Section 4.1): per observer of every field test, and the calibration sessions
   resample_hz: null               # rate of the common acc/gyr/mag time grid, Hz; null = the accelerometer's median rate

@@ -845,6 +845,12 @@ properties:
     - lon_range_deg
     - alt_range_m
     - reject_null_island
+    - reject_gps_outliers
+    - gps_outlier_spread_k
+    - gps_outlier_floor_m
+    - gps_max_speed_mps
+    - gps_jitter_factor
+    - gps_default_accuracy_m
     - ori_norm_tolerance
     - max_nan_fraction
     - gap_threshold_s
@@ -989,6 +995,32 @@ properties:
       reject_null_island:
         description: drop fixes at exactly lat = lon = 0 (a receiver's 'no fix') (bool)
         type: boolean
+      reject_gps_outliers:
+        description: drop GPS fixes far from the others or implying an impossible speed (bool)
+        type: boolean
+      gps_outlier_spread_k:
+        description: a fix farther from the median position than k robust spreads (MAD) is an outlier
+          (-)
+        type: number
+        exclusiveMinimum: 0
+      gps_outlier_floor_m:
+        description: '... unless it is within this distance of the median position (m)'
+        type: number
+        exclusiveMinimum: 0
+      gps_max_speed_mps:
+        description: a fix implying a faster move from the previous accepted fix is an outlier (a brisk
+          walk; the GPS jitter allowance comes on top) (m/s)
+        type: number
+        minimum: 0
+      gps_jitter_factor:
+        description: 'jitter allowance of the speed check: this many times the two fixes'' accuracy radii
+          combined in quadrature (-)'
+        type: number
+        minimum: 0
+      gps_default_accuracy_m:
+        description: accuracy radius (68 %) assumed for fixes that report none (m)
+        type: number
+        exclusiveMinimum: 0
       ori_norm_tolerance:
         description: rotation-vector quaternion rejected when | |q| - 1 | exceeds this (-)
         type: number
@@ -1067,6 +1099,14 @@ properties:
                 description: streams whose first/last stamps differ more disagree (s)
                 type: number
                 exclusiveMinimum: 0
+              gps_outlier_floor_m:
+                description: a GPS fix this far from the robust centre is always kept (m)
+                type: number
+                exclusiveMinimum: 0
+              gps_max_speed_mps:
+                description: fastest credible observer speed between fixes (m/s)
+                type: number
+                minimum: 0
           magnetometer_sweep:
             description: raw sweep readings include the hard-iron offset, which can nearly cancel the
               Earth's field, so only near-zero readings (a dead sensor) are rejected
@@ -1102,6 +1142,14 @@ properties:
                 description: streams whose first/last stamps differ more disagree (s)
                 type: number
                 exclusiveMinimum: 0
+              gps_outlier_floor_m:
+                description: a GPS fix this far from the robust centre is always kept (m)
+                type: number
+                exclusiveMinimum: 0
+              gps_max_speed_mps:
+                description: fastest credible observer speed between fixes (m/s)
+                type: number
+                minimum: 0
           gyro_stationary:
             description: limits for stationary gyroscope logs
             type: object
@@ -1136,8 +1184,17 @@ properties:
                 description: streams whose first/last stamps differ more disagree (s)
                 type: number
                 exclusiveMinimum: 0
+              gps_outlier_floor_m:
+                description: a GPS fix this far from the robust centre is always kept (m)
+                type: number
+                exclusiveMinimum: 0
+              gps_max_speed_mps:
+                description: fastest credible observer speed between fixes (m/s)
+                type: number
+                minimum: 0
           gps_static:
-            description: limits for GPS-on-a-marker logs
+            description: 'the phone lies still on the marker: a move faster than a slow drift (beyond
+              the jitter allowance) is an outlier'
             type: object
             additionalProperties: false
             properties:
@@ -1170,6 +1227,14 @@ properties:
                 description: streams whose first/last stamps differ more disagree (s)
                 type: number
                 exclusiveMinimum: 0
+              gps_outlier_floor_m:
+                description: a GPS fix this far from the robust centre is always kept (m)
+                type: number
+                exclusiveMinimum: 0
+              gps_max_speed_mps:
+                description: fastest credible observer speed between fixes (m/s)
+                type: number
+                minimum: 0
   calibration:
     description: 'Calibrate stage (report Section 4.1): per observer of every field test, and the calibration
       sessions.'

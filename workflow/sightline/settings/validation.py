@@ -67,6 +67,12 @@ class KindOverride(Section):
     clock_disagreement_s: float | None = setting(
         None, "s", "streams whose first/last stamps differ more disagree", required=False, **POS
     )
+    gps_outlier_floor_m: float | None = setting(
+        None, "m", "a GPS fix this far from the robust centre is always kept", required=False, **POS
+    )
+    gps_max_speed_mps: float | None = setting(
+        None, "m/s", "fastest credible observer speed between fixes", required=False, **NONNEG
+    )
 
 
 def _override(doc: str) -> KindOverride | None:
@@ -86,7 +92,13 @@ class KindOverrides(Section):
         required=False,
     )
     gyro_stationary: KindOverride | None = _override("limits for stationary gyroscope logs")
-    gps_static: KindOverride | None = _override("limits for GPS-on-a-marker logs")
+    gps_static: KindOverride | None = setting(
+        KindOverride(gps_max_speed_mps=0.5),
+        "",
+        "the phone lies still on the marker: a move faster than a slow drift (beyond the "
+        "jitter allowance) is an outlier",
+        required=False,
+    )
 
 
 @dataclass(frozen=True)
@@ -124,6 +136,35 @@ class Validation(Section):
     )
     reject_null_island: bool = setting(
         True, "bool", "drop fixes at exactly lat = lon = 0 (a receiver's 'no fix')"
+    )
+    reject_gps_outliers: bool = setting(
+        True, "bool", "drop GPS fixes far from the others or implying an impossible speed"
+    )
+    gps_outlier_spread_k: float = setting(
+        5.0,
+        "-",
+        "a fix farther from the median position than k robust spreads (MAD) is an outlier",
+        **POS,
+    )
+    gps_outlier_floor_m: float = setting(
+        50.0, "m", "... unless it is within this distance of the median position", **POS
+    )
+    gps_max_speed_mps: float = setting(
+        3.0,
+        "m/s",
+        "a fix implying a faster move from the previous accepted fix is an outlier (a brisk "
+        "walk; the GPS jitter allowance comes on top)",
+        **NONNEG,
+    )
+    gps_jitter_factor: float = setting(
+        3.0,
+        "-",
+        "jitter allowance of the speed check: this many times the two fixes' accuracy radii "
+        "combined in quadrature",
+        **NONNEG,
+    )
+    gps_default_accuracy_m: float = setting(
+        7.5, "m", "accuracy radius (68 %) assumed for fixes that report none", **POS
     )
     ori_norm_tolerance: float = setting(
         0.05,

@@ -16,7 +16,10 @@ JSON-able report. Checks, in order, per stream:
    keeping the first; equal stamps with different values are kept and counted;
 5. **physical ranges** (pandera checks named after the reason): accelerometer norm,
    gyroscope rate, magnetometer magnitude, latitude, longitude, altitude, GPS accuracy,
-   exact (0, 0) fixes, quaternion norm;
+   exact (0, 0) fixes, quaternion norm; then **GPS outliers**
+   (:mod:`sightline.validation.gps`): a fix beyond a robust distance bound of the others
+   (``gps_outlier_distance``) or implying a move faster than ``gps_max_speed_mps`` plus a
+   jitter allowance (``gps_outlier_speed``) is dropped;
 6. **NaN**: rows holding a NaN are *kept* (the calibrate stage fills them with the last valid
    value, report Section 4.1) and counted per column; a required stream with more than
    ``max_nan_fraction`` NaN rows is not usable;
@@ -67,6 +70,7 @@ from sightline.io.parsing import row_counts
 from sightline.report.prose import prose
 from sightline.settings.validation import Validation
 from sightline.validation.clocks import check_clocks, span
+from sightline.validation.gps import gps_outliers, outlier_warnings
 from sightline.validation.models import STREAM_MODELS, failing_rows, range_schema, validated_schema
 
 KINDS = ("field_test", "magnetometer_sweep", "gyro_stationary", "gps_static")
@@ -182,6 +186,10 @@ def _clean_stream(
                     _rows(stream, tagged.filter(pl.col("check") == reason), reason, "dropped")
                 )
             df = tagged.filter(pl.col("check").is_null()).drop("i", "check")
+    if stream == "gps":  # 5b. GPS outliers (sightline.validation.gps)
+        masks, stats["outliers"] = gps_outliers(df, unit_s, limits)
+        rej += [_rows(stream, df.filter(m), reason, "dropped") for reason, m in masks.items()]
+        df = df.filter(~pl.Series(np.logical_or.reduce([*masks.values()])))
     return df, rej, stats
 
 
@@ -498,6 +506,7 @@ def validate_streams(
     required = required_streams(limits, kind)
     found = _Findings()
     clean, stats = _cleaned(streams, unit, log_base, limits, source, found)
+    found.warnings += outlier_warnings(stats["gps"]["outliers"])
     foreign = _foreign_streams(clean, stats, log_base, required, limits, found)
     corrections, clock = _clock_check(clean, foreign, limits, found)
     t0_raw = _retimed(clean, corrections, foreign, info, limits, found)
