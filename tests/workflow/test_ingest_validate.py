@@ -2,8 +2,9 @@
 
 Runs a copy of the repository whose Snakefile includes only ``common.smk``, ``sessions.smk``,
 ``io.smk`` and ``validation.smk``, on a temporary ``raw/`` with: a good field test, a
-calibration session, a session whose ``session.yaml`` is invalid and a field test whose
-observer B has no MAG.
+calibration session, a session whose ``session.yaml`` is invalid, a field test whose
+observer B has no MAG, and two field tests failing the early checks (a calibration session
+that does not exist; no date, no declination and no fallback).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 SF = TEST_DATA / "sensorfusion"
 FIELD = (
     "kind: field_test\n"
+    "date: '2018-08-20'\n"
     "observers:\n"
     "  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
     "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
@@ -81,6 +83,18 @@ def run(tmp_path_factory, repo_root: Path):
         FIELD.format(a="A.txt", b="B.txt"),
         {"A.txt": nogyro, "B.txt": SF / "gps_only_unix.txt"},
     )
+    _session(
+        raw,
+        "nocal",
+        FIELD.format(a="A.txt", b="B.txt") + "calibration: {magnetometer: nope}\n",
+        {"A.txt": nogyro, "B.txt": nogyro},
+    )
+    _session(
+        raw,
+        "nodate",
+        FIELD.format(a="A.txt", b="B.txt").replace("date: '2018-08-20'\n", ""),
+        {"A.txt": nogyro, "B.txt": nogyro},
+    )
     before = _digest(raw)
     proc = subprocess.run(
         # --force-use-threads: run jobs in threads of one process (no interpreter per job)
@@ -120,6 +134,11 @@ def test_failures_are_reported_and_others_complete(run):
         assert (inter / path).is_file(), path
     assert not (inter / "nomag/B/validation.json").exists()
     assert not (inter / "badyaml/session.json").exists()
+    assert "raw/nocal/session.yaml: key 'calibration.magnetometer': no session 'nope'" in out
+    assert "raw/nodate/session.yaml: key 'date': absent" in out
+    for early in ("nocal", "nodate"):  # failed at check_session: no stage job ran
+        assert not (inter / early / "session.json").exists()
+        assert not (inter / early / "A").exists()
 
 
 def test_artifacts_follow_the_contract(run):

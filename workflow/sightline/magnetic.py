@@ -45,19 +45,34 @@ def _model(coefficients: str):
     return GeoMag(coefficients_file=coefficients)
 
 
+def model_file(date: str | dt.date) -> str:
+    """The WMM coefficient file (under ``pygeomag``) of the epoch holding ``date``.
+
+    Raises
+    ------
+    ValueError
+        When the date is not a calendar date, or is outside 2010..2030 (no WMM coefficients
+        shipped for it).
+    """
+    year = decimal_year(date)
+    usable = [path for epoch, path in _MODELS if epoch <= year < epoch + 5.0]
+    if not usable:
+        raise ValueError(f"date {date}: outside the World Magnetic Model epochs 2010-2030")
+    return usable[0]
+
+
 def earth_field(lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.date) -> EarthField:
     """WMM main field at a geodetic position and date.
 
     Raises
     ------
     ValueError
-        When the date is outside 2010..2030 (no WMM coefficients shipped for it).
+        As :func:`model_file`.
     """
     year = decimal_year(date)
-    usable = [path for epoch, path in _MODELS if epoch <= year < epoch + 5.0]
-    if not usable:
-        raise ValueError(f"date {date}: outside the World Magnetic Model epochs 2010-2030")
-    r = _model(usable[0]).calculate(glat=lat_deg, glon=lon_deg, alt=alt_m / 1000.0, time=year)
+    r = _model(model_file(date)).calculate(
+        glat=lat_deg, glon=lon_deg, alt=alt_m / 1000.0, time=year
+    )
     nt_to_ut = 1e-3
     enu = np.array([r.y, r.x, -r.z]) * nt_to_ut  # WMM: x north, y east, z down (nT)
     return EarthField(float(r.d), float(r.i), float(r.f) * nt_to_ut, enu)

@@ -9,7 +9,8 @@ import sys
 from pathlib import Path
 
 import pytest
-from support import TEST_DATA
+import yaml
+from support import REPO_ROOT, TEST_DATA
 
 from sightline.cli import main
 
@@ -26,6 +27,7 @@ def session(tmp_path):
         shutil.copy(SF / "no_gyro.txt", folder / f"{o}.txt")
     (folder / "session.yaml").write_text(
         "kind: field_test\n"
+        "date: '2018-08-20'\n"
         "observers:\n"
         "  A: {log: A.txt, pointing_axis: [0, 0, -1]}\n"
         "  B: {log: B.txt, format: sensorfusion, pointing_axis: [0, 0, -1]}\n"
@@ -71,6 +73,46 @@ def test_bad_session_yaml_exits_1(session, capsys):
     (session / "session.yaml").write_text("kind: field_tset\n")
     assert main(["validate", str(session)]) == 1
     assert "key 'kind': expected one of" in capsys.readouterr().out
+
+
+def test_early_checks_exit_1_naming_the_key(session, tmp_path, capsys, monkeypatch):
+    """A missing calibration session, and no way to find the declination, fail before any stage."""
+    monkeypatch.chdir(tmp_path)  # no config/config.yaml here: built-in defaults
+    yaml_path = session / "session.yaml"
+    text = yaml_path.read_text()
+    yaml_path.write_text(text + "calibration: {magnetometer: nope}\n")
+    assert main(["validate", "t1"]) == 1
+    out = capsys.readouterr().out
+    assert "t1/session.yaml: key 'calibration.magnetometer': no session 'nope' (no folder" in out
+    (tmp_path / "nope").mkdir()
+    (tmp_path / "nope" / "sweep.txt").write_text("1000\tMAG\t20\t0\t-40\n")
+    (tmp_path / "nope" / "session.yaml").write_text("kind: magnetometer_sweep\nlog: sweep.txt\n")
+    assert main(["validate", "t1"]) == 0  # a sibling session folder
+    capsys.readouterr()
+    yaml_path.write_text(text.replace("date: '2018-08-20'\n", ""))
+    assert main(["validate", str(session)]) == 1
+    out = capsys.readouterr().out
+    assert "t1/session.yaml: key 'date': absent" in out and "NOT USABLE" in out
+    cfg = tmp_path / "cfg.yaml"
+    full = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())
+    full["fusion"]["declination_fallback_deg"] = -14.0
+    cfg.write_text(yaml.safe_dump(full))
+    assert main(["validate", "--config", str(cfg), str(session)]) == 0
+
+
+def test_references_are_found_in_the_configured_raw_dir(session, tmp_path, capsys):
+    """A new recording outside raw/ may name the calibration sessions already in raw/."""
+    yaml_path = session / "session.yaml"
+    yaml_path.write_text(yaml_path.read_text() + "calibration: {magnetometer: mag_sweep_clean}\n")
+    cfg = tmp_path / "cfg.yaml"
+    full = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())
+    full["paths"]["raw_dir"] = str(REPO_ROOT / "raw")
+    cfg.write_text(yaml.safe_dump(full))
+    assert main(["validate", "--config", str(cfg), str(session)]) == 0
+    full["paths"]["raw_dir"] = str(tmp_path / "empty")
+    cfg.write_text(yaml.safe_dump(full))
+    assert main(["validate", "--config", str(cfg), str(session)]) == 1
+    assert "no session 'mag_sweep_clean'" in capsys.readouterr().out
 
 
 def test_binary_and_wrong_format_exit_1(tmp_path, capsys):

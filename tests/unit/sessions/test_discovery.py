@@ -10,6 +10,7 @@ import yaml
 from support import REPO_ROOT
 
 from sightline.errors import ConfigError
+from sightline.sessions.checks import calibration_reference, declination_problem
 from sightline.sessions.discovery import (
     deep_merge,
     discover_sessions,
@@ -55,6 +56,12 @@ def make(raw: Path, name: str, text: str, logs=("A.txt", "B.txt")) -> Path:
     return folder
 
 
+def make_calibrations(raw: Path) -> None:
+    """The two calibration sessions FIELD names."""
+    make(raw, "mag_sweep_clean", "kind: magnetometer_sweep\nlog: sweep.txt\n", ["sweep.txt"])
+    make(raw, "gyro_stationary", "kind: gyro_stationary\nlog: still.txt\n", ["still.txt"])
+
+
 @pytest.fixture
 def config():
     return yaml.safe_load((REPO / "config" / "config.yaml").read_text())
@@ -62,10 +69,10 @@ def config():
 
 def test_every_folder_with_session_yaml_is_a_session(tmp_path):
     make(tmp_path, "t90", FIELD)
-    make(tmp_path, "mag_sweep_clean", "kind: magnetometer_sweep\nlog: sweep.txt\n", ["sweep.txt"])
+    make_calibrations(tmp_path)
     (tmp_path / "not_a_session").mkdir()
     found = discover_sessions(tmp_path)
-    assert list(found) == ["mag_sweep_clean", "t90"]
+    assert list(found) == ["gyro_stationary", "mag_sweep_clean", "t90"]
     assert all(s.ok for s in found.values())
     t90 = found["t90"]
     assert t90.kind == "field_test" and t90.observers() == ["A", "B"]
@@ -163,6 +170,7 @@ def test_session_params_merge_and_errors(tmp_path, config):
 
 def test_bad_params_fail_that_session_only_at_discovery(tmp_path, config):
     make(tmp_path, "good", FIELD)
+    make_calibrations(tmp_path)
     make(tmp_path, "bad", FIELD.replace("gap_threshold_s: 1.0", "gap_threshold_s: -1"))
     found = discover_sessions(tmp_path, config, load_schema("config.schema.yaml"))
     assert found["good"].ok
@@ -177,3 +185,87 @@ def test_schema_helpers():
 
 def test_the_config_file_passes_its_schema(config):
     assert schema_errors(config, load_schema("config.schema.yaml")) == []
+
+
+# ----------------------------------------------------------------- early checks
+SCHEMA = load_schema("config.schema.yaml")
+NO_DECLINATION = FIELD.replace("declination_deg: -14.3\n", "")
+
+
+def test_a_missing_calibration_session_fails_the_field_test_only(tmp_path, config):
+    make_calibrations(tmp_path)
+    make(tmp_path, "good", FIELD)
+    make(tmp_path, "x", FIELD.replace("magnetometer: mag_sweep_clean", "magnetometer: nope"))
+    found = discover_sessions(tmp_path, config, SCHEMA)
+    assert found["good"].ok and found["mag_sweep_clean"].ok
+    assert found["x"].error == (
+        f"{tmp_path}/x/session.yaml: key 'calibration.magnetometer': no session 'nope' "
+        f"(no folder {tmp_path}/nope with a session.yaml)"
+    )
+
+
+@pytest.mark.parametrize(
+    ("calibration", "expected"),
+    [
+        ("{magnetometer: gyro_stationary}", "session gyro_stationary is a gyro_stationary, "),
+        ("{gyroscope: mag_sweep_clean}", "expected a gyro_stationary"),
+        ("{gps: nope}", "key 'calibration.gps': no session 'nope'"),
+        ("{magnetometer: broken}", "session broken is invalid ("),
+    ],
+)
+def test_wrong_or_invalid_calibration_references(tmp_path, calibration, expected):
+    make_calibrations(tmp_path)
+    make(tmp_path, "broken", "kind: magnetometer_sweep\n", [])
+    text = FIELD.replace(
+        "calibration: {magnetometer: mag_sweep_clean, gyroscope: gyro_stationary}",
+        f"calibration: {calibration}",
+    )
+    make(tmp_path, "t", text)
+    found = discover_sessions(tmp_path)
+    assert not found["t"].ok and expected in found["t"].error
+    assert f"{tmp_path}/t/session.yaml" in found["t"].error
+
+
+def test_no_date_no_declination_no_fallback_fails(tmp_path, config):
+    make_calibrations(tmp_path)
+    make(tmp_path, "nodate", NO_DECLINATION.replace("date: 2018-08-20\n", ""))
+    make(tmp_path, "dated", NO_DECLINATION)  # WMM at the GPS fixes on that date
+    make(tmp_path, "given", FIELD.replace("date: 2018-08-20\n", ""))  # declination_deg given
+    found = discover_sessions(tmp_path, config, SCHEMA)
+    assert found["dated"].ok and found["given"].ok
+    err = found["nodate"].error
+    assert err.startswith(f"{tmp_path}/nodate/session.yaml: key 'date': absent")
+    assert "declination_deg" in err and "fusion.declination_fallback_deg" in err
+
+
+def test_a_fallback_in_the_config_or_params_is_enough(tmp_path, config):
+    make_calibrations(tmp_path)
+    text = NO_DECLINATION.replace("date: 2018-08-20\n", "")
+    make(
+        tmp_path,
+        "own",
+        text.replace("params:\n", "params:\n  fusion: {declination_fallback_deg: -14.0}\n"),
+    )
+    make(tmp_path, "plain", text)
+    found = discover_sessions(tmp_path, config, SCHEMA)
+    assert found["own"].ok and not found["plain"].ok
+    config["fusion"]["declination_fallback_deg"] = -14.0
+    assert discover_sessions(tmp_path, config, SCHEMA)["plain"].ok
+
+
+def test_a_date_outside_the_model_fails_even_with_a_fallback():
+    spec = {"kind": "field_test", "date": "2031-05-01"}
+    problem = declination_problem(spec, "raw/t/session.yaml", fallback_deg=-14.0)
+    assert problem.startswith("raw/t/session.yaml: key 'date': date 2031-05-01: outside")
+    bad_day = declination_problem({"kind": "field_test", "date": "2018-02-30"}, "s.yaml", None)
+    assert bad_day.startswith("s.yaml: key 'date': day is out of range")
+    assert declination_problem({"kind": "gps_static"}, "s.yaml", None) is None
+    assert declination_problem({"kind": "field_test", "declination_deg": 0.0}, "s", None) is None
+
+
+def test_calibration_reference_returns_the_usable_id(tmp_path):
+    make_calibrations(tmp_path)
+    make(tmp_path, "t", FIELD)
+    found = discover_sessions(tmp_path)
+    assert calibration_reference(found, "raw", "t", "magnetometer") == ("mag_sweep_clean", None)
+    assert calibration_reference(found, "raw", "t", "gps") == (None, None)

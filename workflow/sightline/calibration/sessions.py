@@ -5,8 +5,10 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from sightline.sessions.checks import CALIBRATION_REFERENCES, calibration_reference
+
 #: calibrated sensor -> the session kind that calibrates it
-CALIBRATION_SENSORS = {"magnetometer": "magnetometer_sweep", "gyroscope": "gyro_stationary"}
+CALIBRATION_SENSORS = {k: CALIBRATION_REFERENCES[k] for k in ("magnetometer", "gyroscope")}
 
 
 def named_calibrations(sessions: Mapping[str, Any], raw_dir: str, session: str) -> dict[str, Any]:
@@ -28,22 +30,10 @@ def named_calibrations(sessions: Mapping[str, Any], raw_dir: str, session: str) 
         problem names the session file and key (no such session, invalid, or of the wrong
         kind).
     """
-    named = (sessions[session].spec.get("calibration") or {}) if session in sessions else {}
     out: dict[str, Any] = {"problems": []}
-    for sensor, kind in CALIBRATION_SENSORS.items():
-        cal = named.get(sensor)
+    for sensor in CALIBRATION_SENSORS:
         out[sensor] = None
-        if cal is None:
-            continue
-        where = f"{raw_dir}/{session}/session.yaml: key 'calibration.{sensor}'"
-        if cal not in sessions:
-            out["problems"].append(f"{where}: no session folder {raw_dir}/{cal}")
-        elif not sessions[cal].ok:
-            out["problems"].append(f"{where}: session {cal} is invalid ({sessions[cal].error})")
-        elif sessions[cal].kind != kind:
-            out["problems"].append(
-                f"{where}: session {cal} is a {sessions[cal].kind}, expected a {kind}"
-            )
-        else:
-            out[sensor] = cal
+        if session in sessions:
+            out[sensor], problem = calibration_reference(sessions, raw_dir, session, sensor)
+            out["problems"] += [problem] if problem else []
     return out

@@ -2,7 +2,9 @@
 
 Each PATH is a log file (Sensor Fusion, GnssLogger, CSV; plain or gzip), a folder of
 per-stream CSV files, or a session folder (holding ``session.yaml``: its ``session.yaml`` is
-validated too, and each observer's log is read with the session's kind, format and window).
+validated too, with the workflow's early checks: calibration sessions it names must exist and
+its magnetic declination must be findable; each observer's log is read with the session's
+kind, format and window).
 Prints per stream: rows read and kept, sampling rate, time span, NaN %, gaps, samples in the
 window, and the dropped / repaired rows by reason. Exit status: 0 every log is usable, 1 some
 log (or ``session.yaml``) is not usable, 2 usage error (a PATH that does not exist, a bad
@@ -22,7 +24,13 @@ import yaml
 
 from sightline.errors import ConfigError, SightlineError
 from sightline.io import FORMATS, read_log
-from sightline.sessions.discovery import Session, load_schema, load_session, session_config
+from sightline.sessions.discovery import (
+    Session,
+    discover_sessions,
+    load_schema,
+    session_config,
+    with_early_problems,
+)
 from sightline.settings.validation import Validation
 from sightline.validation.observer import validate_observer
 from sightline.validation.report import summary_tables
@@ -160,12 +168,29 @@ def _session_limits(session: Session, config: Mapping[str, Any] | None) -> Valid
     return Validation.from_mapping(override, "validation")
 
 
+def checked_session(path: Path, config: Mapping[str, Any] | None) -> Session:
+    """A session folder as the workflow sees it: ``session.yaml``, ``params:``, early checks.
+
+    Its calibration references are looked up among its sibling folders (the ``raw/`` it sits
+    in) and the sessions of the config's ``paths.raw_dir`` (so a new recording can be checked
+    before it is moved into ``raw/``); see :func:`sightline.sessions.checks.early_problems`.
+    """
+    folder = path if path.name else path.resolve()
+    schema = load_schema("config.schema.yaml") if config is not None else None
+    known: dict[str, Session] = {}
+    raw_dir = ((config or {}).get("paths") or {}).get("raw_dir")
+    if raw_dir and Path(raw_dir).is_dir():
+        known.update(discover_sessions(raw_dir, early_checks=False))
+    known.update(discover_sessions(folder.parent, config, schema, early_checks=False))
+    return with_early_problems(known, folder.parent, config, schema, only=folder.name)[folder.name]
+
+
 def _targets(
     path: Path, args: argparse.Namespace, config: dict[str, Any] | None, base: Validation
 ) -> list[tuple[str, Any]]:
     """``[(label, report or error message)]`` for one PATH (``base``: the config's limits)."""
     if (path / "session.yaml").is_file():
-        session = load_session(path)
+        session = checked_session(path, config)
         if not session.ok:
             return [(str(path / "session.yaml"), session.error)]
         try:

@@ -20,6 +20,8 @@ import jsonschema
 import yaml
 
 from sightline.errors import ConfigError, SessionError
+from sightline.sessions.checks import early_problems
+from sightline.settings.fusion import Fusion
 
 SCHEMA_DIR = Path(__file__).resolve().parents[2] / "schemas"
 SESSION_ID = re.compile(r"^[A-Za-z0-9_-]+$")
@@ -187,12 +189,18 @@ def discover_sessions(
     raw_dir: str | Path,
     config: Mapping[str, Any] | None = None,
     config_schema: Mapping[str, Any] | None = None,
+    early_checks: bool = True,
 ) -> dict[str, Session]:
     """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted.
 
     With ``config`` and ``config_schema``, a session whose ``params:`` override makes the
     config invalid is returned with that error too (so that it fails alone, like a malformed
     ``session.yaml``, instead of stopping the DAG when its parameters are first needed).
+    Then a field test that names a calibration session that does not exist (or is invalid,
+    or of the wrong kind), or whose magnetic declination cannot be found, gets that error
+    (:func:`sightline.sessions.checks.early_problems`; the declination fallback is the
+    config's ``fusion.declination_fallback_deg`` with the session's ``params:``, or the
+    built-in default without ``config``), unless ``early_checks`` is false.
     """
     raw_dir = Path(raw_dir)
     if not raw_dir.is_dir():
@@ -208,7 +216,43 @@ def discover_sessions(
                 session_config(config, session, config_schema)
             except ConfigError as exc:
                 sessions[sid] = Session(session.id, session.folder, session.spec, str(exc))
-    return sessions
+    if not early_checks:
+        return sessions
+    return with_early_problems(sessions, raw_dir, config, config_schema)
+
+
+def declination_fallback(
+    session: Session,
+    config: Mapping[str, Any] | None,
+    config_schema: Mapping[str, Any] | None,
+) -> float | None:
+    """``fusion.declination_fallback_deg`` as ``session`` sees it (built-in default: None)."""
+    if config is None or config_schema is None:
+        return Fusion().declination_fallback_deg
+    return session_config(config, session, config_schema)["fusion"].get("declination_fallback_deg")
+
+
+def with_early_problems(
+    sessions: Mapping[str, Session],
+    raw_dir: str | Path,
+    config: Mapping[str, Any] | None = None,
+    config_schema: Mapping[str, Any] | None = None,
+    only: str | None = None,
+) -> dict[str, Session]:
+    """``sessions`` with the early problems of each valid field test (or of ``only``) set.
+
+    References are looked up in ``sessions`` (named in messages as under ``raw_dir``); see
+    :func:`sightline.sessions.checks.early_problems`.
+    """
+    out = dict(sessions)
+    for sid, session in sessions.items():
+        if not session.ok or (only is not None and sid != only):
+            continue
+        fallback = declination_fallback(session, config, config_schema)
+        problems = early_problems(sessions, raw_dir, sid, fallback)
+        if problems:
+            out[sid] = Session(session.id, session.folder, session.spec, "; ".join(problems))
+    return out
 
 
 def deep_merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
