@@ -63,7 +63,7 @@ DAMAGED = {
     "window_out": (FIELD.format(a="A.txt", b="B.txt") + "window_s: [5000, 6000]\n",
                    {"A.txt": "log", "B.txt": "log"}, "validate", "window_s"),
     "missing_cal": (FIELD.format(a="A.txt", b="B.txt") + "calibration: {magnetometer: nope}\n",
-                    {"A.txt": "log", "B.txt": "log"}, "calibrate", "nope"),
+                    {"A.txt": "log", "B.txt": "log"}, "check_session", "nope"),
 }  # fmt: skip
 
 VALIDATION = "reports/validation"

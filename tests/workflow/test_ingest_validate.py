@@ -2,8 +2,9 @@
 
 Runs a copy of the repository whose Snakefile includes only ``common.smk``, ``sessions.smk``,
 ``io.smk`` and ``validation.smk``, on a temporary ``raw/`` with: a good field test, a
-calibration session, a session whose ``session.yaml`` is invalid and a field test whose
-observer B has no MAG.
+calibration session, a session whose ``session.yaml`` is invalid, a field test whose
+observer B has no MAG, and two field tests failing the early checks (a calibration session
+that does not exist; no date, no declination and no fallback).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 SF = TEST_DATA / "sensorfusion"
 FIELD = (
     "kind: field_test\n"
+    "date: '2018-08-20'\n"
     "observers:\n"
     "  A: {{log: {a}, pointing_axis: [0, 0, -1]}}\n"
     "  B: {{log: {b}, pointing_axis: [0, 0, -1]}}\n"
@@ -82,6 +84,18 @@ def run(tmp_path_factory, repo_root: Path):
         FIELD.format(a="A.txt", b="B.txt"),
         {"A.txt": nogyro, "B.txt": SF / "gps_only_unix.txt"},
     )
+    _session(
+        raw,
+        "nocal",
+        FIELD.format(a="A.txt", b="B.txt") + "calibration: {magnetometer: nope}\n",
+        {"A.txt": nogyro, "B.txt": nogyro},
+    )
+    _session(
+        raw,
+        "nodate",
+        FIELD.format(a="A.txt", b="B.txt").replace("date: '2018-08-20'\n", ""),
+        {"A.txt": nogyro, "B.txt": nogyro},
+    )
     before = _digest(raw)
     proc = subprocess.run(
         # --force-use-threads: run jobs in threads of one process (no interpreter per job)
@@ -129,6 +143,13 @@ def test_failures_are_reported_and_others_complete(run):
     html = dst / "reports/sessions/nomag/validation_B.html"
     assert failures.read(html)["failed_stage"] == "validate"
     assert "no magnetometer (MAG) stream" in (inter / "nomag/B/logs/validate.log").read_text()
+    for early, text in (
+        ("nocal", "raw/nocal/session.yaml: key 'calibration.magnetometer': no session 'nope'"),
+        ("nodate", "raw/nodate/session.yaml: key 'date': absent"),
+    ):  # failed at check_session: no stage job ran
+        record = failures.read(inter / early / "session.json")
+        assert record["failed_stage"] == "check_session" and text in record["error"], record
+        assert not (inter / early / "A").exists()
 
 
 def test_artifacts_follow_the_contract(run):
