@@ -33,3 +33,52 @@ def tiny_studies() -> dict:
     s["mc3d_moving"].update(angle_step_deg=10.0, radius_step_m=100.0)
     s["efficiency"]["angles_deg"] = [30.0, 90.0, 150.0]
     return s
+
+
+#: Session text a test puts into every free-text field: a script, an event-handler attribute,
+#: an unclosed tag and a Markdown link with a ``javascript:`` URL.
+HOSTILE_TEXT = (
+    '<script>alert("x")</script><img src=x onerror=alert(2)> <marquee class="pwn" '
+    '[click](javascript:alert(3)) =HYPERLINK("http://x")'
+)
+#: The tag names of HOSTILE_TEXT that a page must never contain as elements.
+HOSTILE_TAGS = ("script", "marquee")
+
+
+def live_markup(page: str) -> list[str]:
+    """What in an HTML page would run or render as markup from HOSTILE_TEXT.
+
+    Returns one line per finding: a ``<script>`` or ``<marquee>`` element, an ``on*=``
+    event-handler attribute, or an ``href``/``src`` whose URL is ``javascript:``.
+    """
+    from html.parser import HTMLParser
+
+    found: list[str] = []
+
+    class Scan(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            if tag in HOSTILE_TAGS:
+                found.append(f"<{tag}> element")
+            for name, value in attrs:
+                if name.startswith("on"):
+                    found.append(f"<{tag} {name}=...> event handler")
+                url = "".join((value or "").split()).lower()
+                if name in ("href", "src") and url.startswith("javascript:"):
+                    found.append(f"<{tag} {name}={value!r}> javascript URL")
+
+    Scan(convert_charrefs=True).feed(page)
+    return found
+
+
+def page_text(page: str) -> str:
+    """The text a reader sees in an HTML page (entities decoded, tags dropped)."""
+    from html.parser import HTMLParser
+
+    parts: list[str] = []
+
+    class Text(HTMLParser):
+        def handle_data(self, data):
+            parts.append(data)
+
+    Text(convert_charrefs=True).feed(page)
+    return "".join(parts)

@@ -12,7 +12,7 @@ from sightline.adapters.common import param, stage_log
 from sightline.provenance import write_parquet
 from sightline.report.index import write_index
 from sightline.report.prose import prose
-from sightline.report.tables import gt_table, write_csv, write_html_page
+from sightline.report.tables import gt_table, read_csv, write_csv, write_html_page
 from sightline.settings.studies import PaperComparison
 
 
@@ -36,7 +36,7 @@ def _read_optional_csv(path: str | None, logger) -> pl.DataFrame | None:
     if not path or not Path(path).exists():
         logger.warning("paper_comparison: %s missing; its rows are left out", path)
         return None
-    return pl.read_csv(path, infer_schema_length=None)
+    return read_csv(path, infer_schema_length=None)
 
 
 def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002

@@ -14,13 +14,17 @@ import polars as pl
 from great_tables import GT
 
 from sightline.field.tables import metrics_html_columns, observer_html_columns
-from sightline.report.prose import prose
+from sightline.report.prose import prose, prose_html
+from sightline.report.safe import join_html
 from sightline.report.tables import gt_table
 
 
 @dataclass(frozen=True)
 class Page:
-    """What ``sightline.report.tables.write_html_page`` writes, but for the images."""
+    """What ``sightline.report.tables.write_html_page`` writes, but for the images.
+
+    Notes are text (escaped on the page) or :class:`~sightline.report.safe.Html`.
+    """
 
     title: str
     tables: list[GT] = field(default_factory=list)
@@ -67,7 +71,7 @@ def metrics_page(
         ),
     ]
     notes = [
-        _text("metrics.session", session=session, description=description or ""),
+        prose_html("field", "metrics.session", session=session, description=description or ""),
         _text("metrics.notes"),
         note,
     ]
@@ -78,10 +82,14 @@ def summary_page(summary: pl.DataFrame, failed: Mapping[str, str]) -> Page:
     """``summary.html``: the summary table, what it holds, and the sessions that failed."""
     notes = list(_text("summary.notes"))
     if failed:
-        sessions = "; ".join(
-            _text("summary.failed_session", session=s, error=e) for s, e in sorted(failed.items())
+        sessions = join_html(
+            "; ",
+            (
+                prose_html("field", "summary.failed_session", session=s, error=e)
+                for s, e in sorted(failed.items())
+            ),
         )
-        notes.append(_text("summary.failed", sessions=sessions))
+        notes.append(prose_html("field", "summary.failed", sessions=sessions))
     decimals = {c: 3 for c, t in summary.schema.items() if t.is_float()}
     table = gt_table(summary, _text("summary.caption"), decimals=decimals)
     return Page(_text("summary.title"), [table], notes)

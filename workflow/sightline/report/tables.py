@@ -1,13 +1,23 @@
-"""Tables as a CSV twin (machine-readable) plus a standalone great-tables HTML page."""
+"""Tables as a CSV twin (machine-readable) plus a standalone great-tables HTML page.
+
+Both writers are where session text meets HTML and CSV (:mod:`sightline.report.safe`): the
+page escapes its title, every note that is not :class:`~sightline.report.safe.Html` and the
+image paths; great-tables escapes the plain strings it is given (titles, cells); the CSV
+writer keeps text cells from being run as spreadsheet formulas.
+"""
 
 from __future__ import annotations
 
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
+from urllib.parse import quote
 
 import polars as pl
 from great_tables import GT
+
+from sightline.report.safe import csv_safe_frame, csv_unguard_frame, escape_text
 
 PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{title}</title>
@@ -20,11 +30,21 @@ p.note{{color:#444;max-width:60em}}</style></head>
 
 
 def write_csv(df: pl.DataFrame, path: str | Path, float_precision: int | None = None) -> Path:
-    """Write the machine-readable twin of a table (UTF-8, header, ``.`` decimal)."""
+    """Write the machine-readable twin of a table (UTF-8, header, ``.`` decimal).
+
+    Text cells that a spreadsheet would run as a formula (``=``, ``+``, ``-``, ``@`` first)
+    get a leading ``'`` (:func:`sightline.report.safe.csv_safe_cell`); numbers are unchanged.
+    Read it back with :func:`read_csv`.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    df.write_csv(path, float_precision=float_precision)
+    csv_safe_frame(df).write_csv(path, float_precision=float_precision)
     return path
+
+
+def read_csv(path: str | Path, **kwargs: Any) -> pl.DataFrame:
+    """Read a CSV written by :func:`write_csv` (``polars.read_csv`` options), guards removed."""
+    return csv_unguard_frame(pl.read_csv(path, **kwargs))
 
 
 def gt_table(
@@ -62,13 +82,23 @@ def write_html_page(
     notes: Sequence[str] = (),
     images: Sequence[str] = (),
 ) -> Path:
-    """Write a standalone HTML page (opens offline) with notes, tables and relative images."""
+    """Write a standalone HTML page (opens offline) with notes, tables and relative images.
+
+    The title and every note are text, escaped, unless they are
+    :class:`~sightline.report.safe.Html` (prose filled by ``prose_html``); image paths are
+    URL-quoted.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    title = escape_text(title)
     parts = [f"<h1>{title}</h1>"]
-    parts += [f'<p class="note">{n}</p>' for n in notes]
+    parts += [f'<p class="note">{escape_text(n)}</p>' for n in notes]
     parts += [t.as_raw_html() for t in tables]
-    parts += [f'<p><img src="{src}" alt="{src}" style="max-width:100%"></p>' for src in images]
+    parts += [
+        f'<p><img src="{escape_text(quote(src))}" alt="{escape_text(src)}" '
+        'style="max-width:100%"></p>'
+        for src in images
+    ]
     path.write_text(PAGE.format(title=title, body="\n".join(parts)))
     return path
 

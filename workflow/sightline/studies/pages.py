@@ -14,7 +14,7 @@ from typing import Any, NamedTuple
 
 import polars as pl
 
-from sightline.report.prose import prose
+from sightline.report.prose import prose, prose_html
 from sightline.settings.studies import (
     CovarianceMapping,
     Efficiency,
@@ -257,7 +257,8 @@ def zero_error_2d_notes(
         The provenance record of the page.
     """
     printed = df["error_printed_angles_m"]
-    notes = say(
+    notes = prose_html(
+        "studies",
         "zero_error_2d.notes",
         **bounds.to_dict(),
         verdict=_verdict(bool(df["within_bound"].all())),
@@ -280,7 +281,8 @@ def zero_error_3d_notes(df: pl.DataFrame, record: Mapping[str, Any]) -> list[str
     """Notes of the 3-D page: verdict and largest difference, the conventions, provenance."""
     matches = int(df["matches_paper"].sum())
     meeting = df.filter(df["dist_to_A_m"] + df["dist_to_B_m"] < 1e-9)["scenario"].to_list()
-    notes = say(
+    notes = prose_html(
+        "studies",
         "zero_error_3d.notes",
         verdict=_verdict(matches == df.height),
         matches=matches,

@@ -15,7 +15,7 @@ import polars as pl
 from great_tables import GT
 
 from sightline.io.canonical import STREAMS
-from sightline.report.prose import prose
+from sightline.report.prose import prose, prose_html
 from sightline.report.tables import gt_table
 
 #: columns of the ``streams`` table: one row per canonical stream
@@ -105,12 +105,13 @@ def page_title(session: str, observer: str) -> str:
 def page_notes(report: Mapping[str, Any]) -> list[str]:
     """Notes of the validation page: the verdict, every problem and warning, the time base.
 
-    The sentences (``validation/prose.yaml``, ``page.*``) take their values from ``report``.
+    The sentences (``validation/prose.yaml``, ``page.*``) take their values from ``report``;
+    the verdict (which names the log file) is HTML with its values escaped, the others text.
     """
     verdict = prose("validation", "page.usable" if report["usable"] else "page.not_usable")
     window = report["time"]["window_s"] or prose("validation", "page.whole_log")
     return [
-        prose("validation", "page.verdict", verdict=verdict, **report),
+        prose_html("validation", "page.verdict", verdict=verdict, **report),
         *[prose("validation", "page.problem", text=p) for p in report["problems"]],
         *[prose("validation", "page.warning", text=w) for w in report["warnings"]],
         prose("validation", "page.time", window=window, **report),

@@ -24,7 +24,7 @@ from sightline.field import scene as sc
 from sightline.field import session as fs
 from sightline.field import tables as tb
 from sightline.provenance import provenance_record
-from sightline.report.tables import write_csv, write_html_page
+from sightline.report.tables import read_csv, write_csv, write_html_page
 from sightline.settings.field import Metrics
 
 
@@ -98,10 +98,8 @@ def run_summary(input, output, params, log) -> None:
     with stage_log(log, "field_summary") as logger:
         sessions = list(param(params, "sessions"))
         observers_of = dict(param(params, "observers"))
-        metrics = {
-            s: pl.read_csv(f) for s, f in zip(sessions, param(input, "metrics"), strict=True)
-        }
-        obs = {s: pl.read_csv(f) for s, f in zip(sessions, param(input, "observers"), strict=True)}
+        metrics = {s: read_csv(f) for s, f in zip(sessions, param(input, "metrics"), strict=True)}
+        obs = {s: read_csv(f) for s, f in zip(sessions, param(input, "observers"), strict=True)}
         paper_values = _paper_values(param(input, "paper_values"))
         failed = dict(param(params, "failed") or {})
         df = tb.summary_table(
