@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import gzip
+
 import polars as pl
 
+from sightline.io.lines import plain_text, scan_lines
 from sightline.io.parsing import first_reason, mark_truncated_last_line, row_counts
 
 
@@ -31,3 +34,11 @@ def test_truncated_last_line_only_without_final_newline():
     cut = mark_truncated_last_line(rows, ends_with_newline=False)
     assert cut["reason"].to_list() == [None, "truncated_last_line"]
     assert mark_truncated_last_line(rows, ends_with_newline=True).equals(rows)
+
+
+def test_a_log_name_with_glob_characters_is_read_as_that_file(tmp_path):
+    (tmp_path / "A1 x.txt").write_text("other\n")  # what "A[1] ?.txt" would match as a pattern
+    path = tmp_path / "A[1] ?.txt.gz"
+    path.write_bytes(gzip.compress(b"first\nsecond\n"))
+    with plain_text(path) as text:
+        assert scan_lines(text).collect()["text"].to_list() == ["first", "second"]

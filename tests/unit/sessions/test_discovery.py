@@ -128,6 +128,16 @@ def test_bad_folder_name(tmp_path):
     assert "must use only letters" in load_session(folder).error
 
 
+@pytest.mark.parametrize("name", ["<script>A.txt", "A{x}.txt"])
+def test_log_names_snakemake_reads_as_placeholders_fail_that_session(tmp_path, name):
+    make(tmp_path, "t", FIELD.replace("log: A.txt", f"log: '{name}'"), [name, "B.txt"])
+    make(tmp_path, "ok", FIELD)
+    found = discover_sessions(tmp_path)
+    assert found["ok"].ok
+    assert "key 'observers.A.log'" in found["t"].error
+    assert "placeholders" in found["t"].error and repr(name) in found["t"].error
+
+
 def test_non_utf8_session_yaml(tmp_path):
     folder = make(tmp_path, "t", FIELD)
     (folder / "session.yaml").write_bytes(b"kind: \xff\xfe\n")

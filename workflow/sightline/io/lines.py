@@ -111,6 +111,7 @@ def scan_lines(path: str | Path) -> pl.LazyFrame:
         missing_columns="insert",
         row_index_name="line",
         row_index_offset=1,
+        glob=False,  # a log named "A[1].txt" is that file, not a pattern
     )
     bad = pl.col("extra").is_not_null()
     return lf.select(

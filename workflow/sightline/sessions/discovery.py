@@ -24,6 +24,9 @@ from sightline.errors import ConfigError, SessionError
 SCHEMA_DIR = Path(__file__).resolve().parents[2] / "schemas"
 SESSION_ID = re.compile(r"^[A-Za-z0-9_-]+$")
 CALIBRATION_KINDS = ("magnetometer_sweep", "gyro_stationary", "gps_static")
+#: Characters a log path may not hold: Snakemake reads ``<name>`` (path variables) and
+#: ``{name}`` (wildcards) in a file path, and such a name would stop the whole workflow.
+PATH_PLACEHOLDER_CHARS = "<>{}"
 
 
 @dataclass(frozen=True)
@@ -134,6 +137,12 @@ def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> d
         else [("log", spec["log"])]
     )
     for key, rel in logs:
+        bad = sorted({c for c in rel if c in PATH_PLACEHOLDER_CHARS})
+        if bad:
+            raise SessionError(
+                f"{path}: key '{key}': log file name {rel!r} holds {' '.join(bad)}, which "
+                "Snakemake reads as placeholders in a path; rename the file"
+            )
         target = folder / rel
         if not target.exists():
             raise SessionError(f"{path}: key '{key}': log file {target} does not exist")
