@@ -10,7 +10,6 @@ and ``--list-changes params``).
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 from collections import Counter
 from pathlib import Path
@@ -19,6 +18,7 @@ import polars as pl
 import pytest
 import yaml
 from support import REPO_ROOT
+from support import copy_repo as _copy_repo
 
 REPO = REPO_ROOT
 SNAKEMAKE = REPO / ".venv" / "bin" / "snakemake"
@@ -88,18 +88,6 @@ def _nested(keys: list[str], value: float) -> dict:
     for k in reversed(keys[:-1]):
         out = {k: out}
     return out
-
-
-def _copy_repo(work: Path, sessions: list[str]) -> None:
-    work.mkdir(parents=True)
-    for item in ("Snakefile", "config", "profiles", "workflow", "data"):
-        src = REPO / item
-        if src.is_dir():
-            shutil.copytree(src, work / item, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, work / item)
-    for s in sessions:
-        shutil.copytree(REPO / "raw" / s, work / "raw" / s)
 
 
 def _summary(work: Path) -> pl.DataFrame:
