@@ -134,3 +134,19 @@ def test_csv_guard_text_columns_only_and_reads_back(tmp_path):
     assert raw["text"].to_list() == [csv_safe_cell(c) for c in cells]
     assert not any(c.startswith(("=", "+", "@")) for c in raw["text"].drop_nulls())
     assert read_csv(path).equals(df)
+
+
+def test_dollars_in_a_description_do_not_break_the_figure(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sightline.field.scene import session_title
+
+    title = session_title("s", r"costs $5, or $\frac{$ in TeX")
+    fig, _ = plt.subplots()
+    fig.suptitle(title)
+    fig.savefig(tmp_path / "t.png")  # TeX between two "$" would fail to parse
+    plt.close(fig)
+    assert title == "s\n" + r"costs \$5, or \$\frac{\$ in TeX"

@@ -22,8 +22,11 @@ EN = tuple[float, float]
 
 
 def session_title(session: str, description: str | None) -> str:
-    """The session figure's title: the id, then the description shortened to one line."""
-    desc = textwrap.shorten(description or "", width=110, placeholder=" ...")
+    """The session figure's title: the id, then the description shortened to one line.
+
+    ``$`` is escaped: matplotlib would read the text between two as TeX (and fail on bad TeX).
+    """
+    desc = textwrap.shorten(description or "", width=110, placeholder=" ...").replace("$", r"\$")
     return f"{session}\n{desc}" if desc else session
 
 
