@@ -30,7 +30,7 @@ F64 = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Page:
-    """The content of one report page: title, great-tables tables, notes (HTML text)."""
+    """The content of one report page: title, great-tables tables, notes (text, escaped)."""
 
     title: str
     tables: list[GT] = field(default_factory=list)

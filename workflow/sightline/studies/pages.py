@@ -65,7 +65,7 @@ ZERO_ERROR_3D_COLUMNS = [
 
 
 class StudyPage(NamedTuple):
-    """Content of one study page: title, tables with their captions, notes (HTML allowed)."""
+    """Content of one study page: title, tables with their captions, notes (text or ``Html``)."""
 
     title: str
     tables: list[tuple[pl.DataFrame, str]]
