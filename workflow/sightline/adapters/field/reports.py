@@ -26,7 +26,7 @@ from sightline.field import scene as sc
 from sightline.field import session as fs
 from sightline.field import tables as tb
 from sightline.provenance import provenance_record
-from sightline.report.tables import write_csv, write_html_page
+from sightline.report.tables import read_csv, write_csv, write_html_page
 from sightline.settings.field import Intersection, Metrics
 
 
@@ -130,8 +130,8 @@ def run_summary(input, output, params, log) -> None:
         healthy = [s for s in sessions if s not in failed]
         pairs = zip(metric_files, param(input, "observers"), strict=True)
         files = dict(zip(sessions, pairs, strict=True))
-        metrics = {s: pl.read_csv(files[s][0]) for s in healthy}
-        obs = {s: pl.read_csv(files[s][1]) for s in healthy}
+        metrics = {s: read_csv(files[s][0]) for s in healthy}
+        obs = {s: read_csv(files[s][1]) for s in healthy}
         paper_values = _paper_values(param(input, "paper_values"))
         df = tb.summary_table(
             metrics, observers_of, dict(param(params, "paper_refs")), paper_values, failed
