@@ -71,18 +71,16 @@ def _write_parquet(path: Path, failure: Mapping[str, Any], provenance: Mapping[s
 
 
 def _csv_row(failure: Mapping[str, Any]) -> str:
+    import csv
+    import io
+
+    from sightline.report.safe import csv_safe_cell  # (polars: imported only when writing)
+
     cells = [failure.get("status", "failed"), failure.get("failed_stage", ""), failure["error"]]
-    return ",".join(_csv_cell(str(c)) for c in cells)
-
-
-def _csv_cell(text: str) -> str:
-    # RFC 4180 quoting; a leading =, +, - or @ is prefixed with ' so that a spreadsheet shows
-    # the text instead of running it as a formula
-    if text[:1] in ("=", "+", "-", "@"):
-        text = "'" + text
-    if any(c in text for c in ',"\n\r'):
-        text = '"' + text.replace('"', '""') + '"'
-    return text
+    buf = io.StringIO()
+    # RFC 4180 quoting; formula-like text gets a leading ' (docs/artifacts.md)
+    csv.writer(buf, lineterminator="").writerow([csv_safe_cell(str(c)) for c in cells])
+    return buf.getvalue()
 
 
 def _html_page(failure: Mapping[str, Any]) -> str:
@@ -147,7 +145,9 @@ def _read_csv(path: Path) -> dict[str, Any]:
 
     with open(path, newline="", encoding="utf-8") as fh:
         row = next(csv.DictReader(fh))
-    error = row.get("error", "")
+    from sightline.report.safe import csv_unguard_cell
+
+    error = csv_unguard_cell(row.get("error", ""))
     return {
         "status": row.get("status", "failed"),
         "failed_stage": row["failed_stage"],
@@ -181,6 +181,8 @@ def failed_sessions(summary_csv: str | Path) -> list[dict[str, str]]:
     """
     import csv
 
+    from sightline.report.safe import csv_unguard_cell
+
     path = Path(summary_csv)
     if not path.is_file():
         return []
@@ -191,7 +193,7 @@ def failed_sessions(summary_csv: str | Path) -> list[dict[str, str]]:
                 out[row["session"]] = {
                     "session": row["session"],
                     "failed_stage": row.get("failed_stage") or "",
-                    "error": row.get("error") or "",
+                    "error": csv_unguard_cell(row.get("error") or ""),
                 }
     return [out[s] for s in sorted(out)]
 
