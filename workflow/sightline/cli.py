@@ -15,6 +15,7 @@ from collections.abc import Sequence
 #: name -> one-line help; the module is sightline.commands.<name with - replaced by _>
 COMMANDS = {
     "validate": "read and validate sensor logs or session folders, print a summary per stream",
+    "new-session": "make a field-test session folder from two or more logs (copied, validated)",
     "simulate": "write a simulated session folder (logs + session.yaml) and its truth file",
     "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
     "config-schema": "print, write or check the config schema generated from the settings",
