@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= all
 
-.PHONY: all env run test lint format dryrun bench clean-outputs regenerate-raw
+.PHONY: all env run report test lint format dryrun bench clean-outputs regenerate-raw
 
 all: run
 
@@ -20,6 +20,10 @@ env: $(BIN)/snakemake
 
 run: env
 	$(BIN)/snakemake --cores $(CORES)
+
+# Snakemake's own report of the run: the key outputs with captions (workflow/report/)
+report: run
+	$(BIN)/snakemake --report reports/report.zip
 
 dryrun: env
 	$(BIN)/snakemake --cores $(CORES) --dry-run

@@ -5,7 +5,8 @@
 * the index page is built (with a copy of the Snakefile that includes only the studies, field
   and report rule files, on a small configuration: tiny studies and no sessions, so the test
   does not run the whole pipeline) and is up to date after;
-* ``snakemake --lint`` of the whole workflow (every rule file) has no findings.
+* ``snakemake --lint`` of the whole workflow (every rule file) has no findings;
+* Snakemake's report of that run (``make report``) holds the registered outputs with captions.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import polars as pl
@@ -123,3 +125,27 @@ def test_whole_workflow_lint(workdir):
     lint = snakemake(workdir, "--lint")
     out = lint.stdout + lint.stderr
     assert lint.returncode == 0 and "Lints for" not in out, out[-6000:]
+
+
+def test_snakemake_report(workdir, built):
+    """``snakemake --report`` of the small run: the studies' figures, the zero-error figures,
+    the paper comparison and the field summary, each with its caption and category."""
+    check(snakemake(workdir, *MINI, "--report", "reports/report.zip"))
+    with zipfile.ZipFile(workdir / "reports" / "report.zip") as z:
+        names = {Path(n).name for n in z.namelist()}
+        page = z.read(next(n for n in z.namelist() if n.endswith("report.html"))).decode()
+    figures = sorted(p.name for p in (workdir / "reports" / "simulations").glob("*.png"))
+    assert len(figures) > 20
+    expected = [
+        *figures,  # every figure of every study
+        *(Path(t).name for t in ZERO_ERROR_TARGETS if t.endswith(".png")),
+        "paper_comparison.csv",
+        "paper_comparison.html",
+        "summary.csv",
+        "overview.png",
+    ]
+    assert not [n for n in expected if n not in names], sorted(names)
+    for text in ("Studies", "Zero-error validation", "Paper comparison", "Field tests"):
+        assert text in page, text
+    # a caption rendered with the run's config (tiny studies: 400 draws)
+    assert "400 draws per configuration" in page

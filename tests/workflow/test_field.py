@@ -4,7 +4,7 @@ One bundled field test (and the calibration sessions it names) runs end to end t
 then a simulated session dropped into raw/ appears in the summary with no other edit; a fusion
 parameter in that session's ``params:`` re-runs only its fuse stage and what follows; config
 changes re-run exactly the affected stages (asserted from ``snakemake --dry-run`` job counts
-and ``--list-changes params``).
+and ``--list-changes params``). Snakemake's report of the first run holds its registered outputs.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 import shutil
 import subprocess
+import zipfile
 from collections import Counter
 from pathlib import Path
 
@@ -122,6 +123,13 @@ def test_field_workflow_drop_in_and_reruns(tmp_path):
     assert summary["paper_abs_error_m"].to_list() == [3.8] * len(methods)
     assert (summary["n_epochs"] > 100).all()
     assert _planned(work, SUMMARY) == Counter()  # nothing left to do
+    # Snakemake's report of that run holds the session's and the calibration sessions' outputs
+    _smk(work, "--report", "report.zip", SUMMARY)
+    with zipfile.ZipFile(work / "report.zip") as z:
+        names = {Path(n).name for n in z.namelist()}
+    for name in ("intersections.png", "metrics.csv", "magnetometer_points.png"):
+        assert name in names, sorted(names)
+    assert {"gyroscope_drift.png", "summary.csv", "overview.png"} <= names, sorted(names)
 
     # 2. drop a simulated session into raw/: it appears in the summary, nothing else re-runs
     scenario = yaml.safe_load((REPO / "data" / "scenarios" / f"{BUNDLED}.yaml").read_text())

@@ -17,9 +17,14 @@ rule calibrate_magnetometer:
         validation=f"{INTER}/{{session}}/main/validation.json",
     output:
         json=f"{INTER}/{{session}}/main/mag_calibration.json",
-        csv=f"{CAL_REPORTS}/{{session}}/magnetometer.csv",
+        csv=reported(
+            f"{CAL_REPORTS}/{{session}}/magnetometer.csv", "calibration_magnetometer"
+        ),
         html=f"{CAL_REPORTS}/{{session}}/magnetometer.html",
-        png=f"{CAL_REPORTS}/{{session}}/magnetometer_points.png",
+        png=reported(
+            f"{CAL_REPORTS}/{{session}}/magnetometer_points.png",
+            "calibration_magnetometer",
+        ),
     log:
         f"{INTER}/{{session}}/main/logs/calibrate_magnetometer.log",
     wildcard_constraints:
@@ -37,9 +42,13 @@ rule calibrate_gyroscope:
         validation=f"{INTER}/{{session}}/main/validation.json",
     output:
         json=f"{INTER}/{{session}}/main/gyro_bias.json",
-        csv=f"{CAL_REPORTS}/{{session}}/gyroscope.csv",
+        csv=reported(
+            f"{CAL_REPORTS}/{{session}}/gyroscope.csv", "calibration_gyroscope"
+        ),
         html=f"{CAL_REPORTS}/{{session}}/gyroscope.html",
-        png=f"{CAL_REPORTS}/{{session}}/gyroscope_drift.png",
+        png=reported(
+            f"{CAL_REPORTS}/{{session}}/gyroscope_drift.png", "calibration_gyroscope"
+        ),
     log:
         f"{INTER}/{{session}}/main/logs/calibrate_gyroscope.log",
     wildcard_constraints:

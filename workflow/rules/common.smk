@@ -42,3 +42,37 @@ def simulated_sessions():
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
     return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+
+
+# Snakemake's report (`make report` = `snakemake --report reports/report.zip`): caption name
+# (workflow/report/<name>.rst) -> (category, subcategory) of the outputs registered with
+# `reported(path, name)`. Categories follow the stages; captions hold no session free text.
+REPORT_SECTIONS = {
+    "field_summary": ("Field tests", "Summary"),
+    "field_session": ("Field tests", "{session}"),
+    "gps_static": ("GPS on a marker", "{session}"),
+    "calibration_magnetometer": ("Calibration", "{session}"),
+    "calibration_gyroscope": ("Calibration", "{session}"),
+    "zero_error_2d": ("Zero-error validation", "2-D (4.2)"),
+    "zero_error_3d": ("Zero-error validation", "3-D (4.3)"),
+    "mc2d_static": ("Studies", "2-D static (5.1.1)"),
+    "mc2d_distance": ("Studies", "2-D distance (5.1.2)"),
+    "angle_sweep_2d": ("Studies", "2-D angle sweep (5.1.3)"),
+    "covariance_mapping": ("Studies", "Covariance mapping (5.1.4)"),
+    "mc3d_static": ("Studies", "3-D static (5.2.1)"),
+    "mc3d_noise_sweep": ("Studies", "3-D noise sweep (5.2.2)"),
+    "mc3d_moving": ("Studies", "3-D moving observers (5.2.3)"),
+    "efficiency": ("Studies", "Estimator efficiency"),
+    "paper_comparison": ("Paper comparison", None),
+}
+
+
+def reported(path, name):
+    """`path` (or a list of paths) in the report, captioned by workflow/report/<name>.rst."""
+    category, subcategory = REPORT_SECTIONS[name]
+    return report(
+        path,
+        caption=f"../report/{name}.rst",
+        category=category,
+        subcategory=subcategory,
+    )

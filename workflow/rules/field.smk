@@ -84,11 +84,15 @@ rule field_metrics:
         ),
         paper_values=PAPER_VALUES,
     output:
-        metrics_csv=f"{FIELD_REPORTS}/{{session}}/metrics.csv",
+        metrics_csv=reported(
+            f"{FIELD_REPORTS}/{{session}}/metrics.csv", "field_session"
+        ),
         metrics_html=f"{FIELD_REPORTS}/{{session}}/metrics.html",
         observers_csv=f"{FIELD_REPORTS}/{{session}}/observers.csv",
         comparison_csv=f"{FIELD_REPORTS}/{{session}}/comparison.csv",
-        figure=f"{FIELD_REPORTS}/{{session}}/intersections.png",
+        figure=reported(
+            f"{FIELD_REPORTS}/{{session}}/intersections.png", "field_session"
+        ),
     log:
         f"{INTER}/{{session}}/logs/field_metrics.log",
     params:
@@ -111,9 +115,9 @@ rule field_summary:
         observers=expand(f"{FIELD_REPORTS}/{{s}}/observers.csv", s=FIELD_SESSIONS),
         paper_values=PAPER_VALUES,
     output:
-        csv=f"{FIELD_REPORTS}/summary.csv",
+        csv=reported(f"{FIELD_REPORTS}/summary.csv", "field_summary"),
         html=f"{FIELD_REPORTS}/summary.html",
-        overview=f"{FIELD_REPORTS}/overview.png",
+        overview=reported(f"{FIELD_REPORTS}/overview.png", "field_summary"),
     log:
         f"{INTER}/logs/field/field_summary.log",
     params:
@@ -129,9 +133,11 @@ rule gps_static:
     input:
         gps=f"{INTER}/{{session}}/main/validated/gps.parquet",
     output:
-        csv=f"{REPORTS}/gps_static/{{session}}/gps_static.csv",
+        csv=reported(f"{REPORTS}/gps_static/{{session}}/gps_static.csv", "gps_static"),
         html=f"{REPORTS}/gps_static/{{session}}/gps_static.html",
-        figure=f"{REPORTS}/gps_static/{{session}}/gps_static.png",
+        figure=reported(
+            f"{REPORTS}/gps_static/{{session}}/gps_static.png", "gps_static"
+        ),
     log:
         f"{INTER}/{{session}}/logs/gps_static.log",
     params:

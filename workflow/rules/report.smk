@@ -23,8 +23,8 @@ rule paper_comparison:
         zero_error_3d=f"{REPORTS}/validation/zero_error_3d.csv",
         field_summary=f"{REPORTS}/field_tests/summary.csv",
     output:
-        csv=f"{REPORTS}/paper_comparison.csv",
-        html=f"{REPORTS}/paper_comparison.html",
+        csv=reported(f"{REPORTS}/paper_comparison.csv", "paper_comparison"),
+        html=reported(f"{REPORTS}/paper_comparison.html", "paper_comparison"),
         parquet=f"{STUDY_DATA}/paper_comparison.parquet",
     log:
         f"{INTER}/logs/studies/paper_comparison.log",

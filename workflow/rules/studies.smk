@@ -20,12 +20,16 @@ rule mc2d_static:
         csv=f"{SIM}/mc2d_static.csv",
         html=f"{SIM}/mc2d_static.html",
         parquet=f"{STUDY_DATA}/mc2d_static.parquet",
-        cloud=f"{SIM}/mc2d_static_cloud.png",
-        x_hist=f"{SIM}/mc2d_static_x_hist.png",
-        y_hist=f"{SIM}/mc2d_static_y_hist.png",
-        radial_hist=f"{SIM}/mc2d_static_radial_hist.png",
-        radial_zero_orientation=f"{SIM}/mc2d_static_radial_zero_orientation.png",
-        radial_zero_orientation_90deg=f"{SIM}/mc2d_static_radial_zero_orientation_90deg.png",
+        cloud=reported(f"{SIM}/mc2d_static_cloud.png", "mc2d_static"),
+        x_hist=reported(f"{SIM}/mc2d_static_x_hist.png", "mc2d_static"),
+        y_hist=reported(f"{SIM}/mc2d_static_y_hist.png", "mc2d_static"),
+        radial_hist=reported(f"{SIM}/mc2d_static_radial_hist.png", "mc2d_static"),
+        radial_zero_orientation=reported(
+            f"{SIM}/mc2d_static_radial_zero_orientation.png", "mc2d_static"
+        ),
+        radial_zero_orientation_90deg=reported(
+            f"{SIM}/mc2d_static_radial_zero_orientation_90deg.png", "mc2d_static"
+        ),
     log:
         f"{INTER}/logs/studies/mc2d_static.log",
     params:
@@ -41,10 +45,10 @@ rule mc2d_distance:
         html=f"{SIM}/mc2d_distance.html",
         parquet=f"{STUDY_DATA}/mc2d_distance.parquet",
         bias_parquet=f"{STUDY_DATA}/mc2d_distance_bias.parquet",
-        fig_first=f"{SIM}/mc2d_distance_first_series.png",
-        fig_all=f"{SIM}/mc2d_distance_all_runs.png",
-        fig_bias=f"{SIM}/mc2d_distance_bias.png",
-        fig_share=f"{SIM}/mc2d_distance_bias_share.png",
+        fig_first=reported(f"{SIM}/mc2d_distance_first_series.png", "mc2d_distance"),
+        fig_all=reported(f"{SIM}/mc2d_distance_all_runs.png", "mc2d_distance"),
+        fig_bias=reported(f"{SIM}/mc2d_distance_bias.png", "mc2d_distance"),
+        fig_share=reported(f"{SIM}/mc2d_distance_bias_share.png", "mc2d_distance"),
     log:
         f"{INTER}/logs/studies/mc2d_distance.log",
     params:
@@ -58,10 +62,16 @@ rule angle_sweep_2d:
         csv=f"{SIM}/angle_sweep_2d.csv",
         html=f"{SIM}/angle_sweep_2d.html",
         parquet=f"{STUDY_DATA}/angle_sweep_2d.parquet",
-        fig_both=f"{SIM}/angle_sweep_2d_both.png",
-        fig_position=f"{SIM}/angle_sweep_2d_position_only.png",
-        fig_orientation=f"{SIM}/angle_sweep_2d_orientation_only.png",
-        fig_compare=f"{SIM}/angle_sweep_2d_position_vs_orientation.png",
+        fig_both=reported(f"{SIM}/angle_sweep_2d_both.png", "angle_sweep_2d"),
+        fig_position=reported(
+            f"{SIM}/angle_sweep_2d_position_only.png", "angle_sweep_2d"
+        ),
+        fig_orientation=reported(
+            f"{SIM}/angle_sweep_2d_orientation_only.png", "angle_sweep_2d"
+        ),
+        fig_compare=reported(
+            f"{SIM}/angle_sweep_2d_position_vs_orientation.png", "angle_sweep_2d"
+        ),
     log:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
     params:
@@ -77,7 +87,7 @@ rule mc3d_static:
         csv=f"{SIM}/mc3d_static.csv",
         html=f"{SIM}/mc3d_static.html",
         parquet=f"{STUDY_DATA}/mc3d_static.parquet",
-        figs=STUDY_FIGS["mc3d_static"],
+        figs=reported(STUDY_FIGS["mc3d_static"], "mc3d_static"),
     log:
         f"{INTER}/logs/studies/mc3d_static.log",
     params:
@@ -91,7 +101,7 @@ rule mc3d_noise_sweep:
         csv=f"{SIM}/mc3d_noise_sweep.csv",
         html=f"{SIM}/mc3d_noise_sweep.html",
         parquet=f"{STUDY_DATA}/mc3d_noise_sweep.parquet",
-        figs=STUDY_FIGS["mc3d_noise_sweep"],
+        figs=reported(STUDY_FIGS["mc3d_noise_sweep"], "mc3d_noise_sweep"),
     log:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
     params:
@@ -105,10 +115,12 @@ rule mc3d_moving:
         csv=f"{SIM}/mc3d_moving.csv",
         html=f"{SIM}/mc3d_moving.html",
         parquet=f"{STUDY_DATA}/mc3d_moving.parquet",
-        fig_both=f"{SIM}/mc3d_moving_both.png",
-        fig_location=f"{SIM}/mc3d_moving_location_only.png",
-        fig_orientation=f"{SIM}/mc3d_moving_orientation_only.png",
-        fig_bounds=f"{SIM}/mc3d_moving_bounds.png",
+        fig_both=reported(f"{SIM}/mc3d_moving_both.png", "mc3d_moving"),
+        fig_location=reported(f"{SIM}/mc3d_moving_location_only.png", "mc3d_moving"),
+        fig_orientation=reported(
+            f"{SIM}/mc3d_moving_orientation_only.png", "mc3d_moving"
+        ),
+        fig_bounds=reported(f"{SIM}/mc3d_moving_bounds.png", "mc3d_moving"),
     log:
         f"{INTER}/logs/studies/mc3d_moving.log",
     params:
@@ -128,9 +140,11 @@ rule covariance_mapping:
         html=f"{SIM}/covariance_mapping.html",
         parquet=f"{STUDY_DATA}/covariance_mapping.parquet",
         parquet_3d=f"{STUDY_DATA}/covariance_mapping_3d.parquet",
-        fig_predicted=f"{SIM}/covariance_mapping_predicted.png",
-        fig_diff=f"{SIM}/covariance_mapping_diff.png",
-        fig_3d=f"{SIM}/covariance_mapping_3d.png",
+        fig_predicted=reported(
+            f"{SIM}/covariance_mapping_predicted.png", "covariance_mapping"
+        ),
+        fig_diff=reported(f"{SIM}/covariance_mapping_diff.png", "covariance_mapping"),
+        fig_3d=reported(f"{SIM}/covariance_mapping_3d.png", "covariance_mapping"),
     log:
         f"{INTER}/logs/studies/covariance_mapping.log",
     params:
@@ -144,7 +158,7 @@ rule efficiency:
         csv=f"{SIM}/efficiency.csv",
         html=f"{SIM}/efficiency.html",
         parquet=f"{STUDY_DATA}/efficiency.parquet",
-        fig=f"{SIM}/efficiency.png",
+        fig=reported(f"{SIM}/efficiency.png", "efficiency"),
     log:
         f"{INTER}/logs/studies/efficiency.log",
     params:
@@ -159,8 +173,10 @@ rule zero_error_2d:
     output:
         csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv",
         html=f"{ZERO_ERROR_DIR}/zero_error_2d.html",
-        figure=f"{ZERO_ERROR_DIR}/zero_error_2d.png",
-        errors_figure=f"{ZERO_ERROR_DIR}/zero_error_2d_errors.png",
+        figure=reported(f"{ZERO_ERROR_DIR}/zero_error_2d.png", "zero_error_2d"),
+        errors_figure=reported(
+            f"{ZERO_ERROR_DIR}/zero_error_2d_errors.png", "zero_error_2d"
+        ),
     log:
         f"{INTER}/logs/validation/zero_error_2d.log",
     params:
@@ -175,8 +191,12 @@ rule zero_error_3d:
     output:
         csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv",
         html=f"{ZERO_ERROR_DIR}/zero_error_3d.html",
-        figures=expand(
-            f"{ZERO_ERROR_DIR}/zero_error_3d_{{group}}.png", group=ZERO_ERROR_GROUPS
+        figures=reported(
+            expand(
+                f"{ZERO_ERROR_DIR}/zero_error_3d_{{group}}.png",
+                group=ZERO_ERROR_GROUPS,
+            ),
+            "zero_error_3d",
         ),
     log:
         f"{INTER}/logs/validation/zero_error_3d.log",
