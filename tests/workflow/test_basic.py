@@ -9,7 +9,8 @@
   the same run builds the summary, the overview and the index, lists each failed session with
   its stage and error, prints one line per failed session and exits with status 3; a field
   test whose every epoch is excluded is ``no_solution`` with the counts of why;
-* ``snakemake --lint`` of the whole workflow (every rule file) has no findings.
+* ``snakemake --lint`` of the whole workflow (every rule file) has no findings;
+* Snakemake's report of that run (``make report``) holds the registered outputs with captions.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import zipfile
 from pathlib import Path
 
 import polars as pl
@@ -215,3 +217,27 @@ def test_no_solution_is_not_ok(workdir, built):
     excluded = rows["n_behind_observer"] + rows["n_near_parallel"] + rows["n_degenerate"]
     assert (rows["n_epochs"] == 0).all() and (excluded > 0).all(), rows
     assert "no_solution" in (workdir / "reports/index.html").read_text()
+
+
+def test_snakemake_report(workdir, built):
+    """``snakemake --report`` of the small run: the studies' figures, the zero-error figures,
+    the paper comparison and the field summary, each with its caption and category."""
+    check(snakemake(workdir, *MINI, "--report", "reports/report.zip"), status=0)
+    with zipfile.ZipFile(workdir / "reports" / "report.zip") as z:
+        names = {Path(n).name for n in z.namelist()}
+        page = z.read(next(n for n in z.namelist() if n.endswith("report.html"))).decode()
+    figures = sorted(p.name for p in (workdir / "reports" / "simulations").glob("*.png"))
+    assert len(figures) > 20
+    expected = [
+        *figures,  # every figure of every study
+        *(Path(t).name for t in ZERO_ERROR_TARGETS if t.endswith(".png")),
+        "paper_comparison.csv",
+        "paper_comparison.html",
+        "summary.csv",
+        "overview.png",
+    ]
+    assert not [n for n in expected if n not in names], sorted(names)
+    for text in ("Studies", "Zero-error validation", "Paper comparison", "Field tests"):
+        assert text in page, text
+    # a caption rendered with the run's config (tiny studies: 400 draws)
+    assert "400 draws per configuration" in page
