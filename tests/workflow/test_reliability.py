@@ -124,10 +124,11 @@ def _wait_for(path: Path, seconds: float) -> None:
 
 
 def _sightline_run(work: Path, *args: str, **kw) -> subprocess.Popen:
+    log = open(work / "run-output.txt", "a")  # (a file: a pipe nobody reads would fill up)
     return subprocess.Popen(
         [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1", *args],
         cwd=work,
-        stdout=subprocess.PIPE,
+        stdout=log,
         stderr=subprocess.STDOUT,
         text=True,
         start_new_session=True,
@@ -142,17 +143,25 @@ def _reports(work: Path) -> dict[str, bytes]:
 
 
 def test_a_killed_run_recovers_by_itself(tmp_path):
-    includes = ("common", "sessions", "io", "validation")
+    includes = ("common", "sessions", "io", "validation", "calibration", "fusion")
+    spec = "".join(
+        line
+        for line in (BUNDLED / "session.yaml").read_text().splitlines(keepends=True)
+        if not line.startswith("calibration:")  # (no calibration sessions in this copy)
+    )
     runs = {}
     for name in ("killed", "clean"):
         work = _copy(tmp_path / name, includes)
-        shutil.copytree(BUNDLED, work / "raw" / "bundled")
+        for k in range(2):  # 16 jobs, one at a time, fusion the longest
+            shutil.copytree(BUNDLED, work / "raw" / f"bundled{k}")
+            (work / "raw" / f"bundled{k}" / "session.yaml").write_text(spec)
         runs[name] = work
     work = runs["killed"]
     first = _sightline_run(work)
-    # kill -9 once the first job has started (its log exists), before the run is done
-    _wait_for(work / "intermediate" / "bundled", 300)
-    time.sleep(2)
+    # once the first fusion job has started, the run is paused (so that it is still running
+    # however slow this machine is): a second run is refused; then the first is killed (-9)
+    _wait_for(work / "intermediate" / "bundled0" / "A" / "logs" / "fuse.log", 900)
+    os.killpg(first.pid, signal.SIGSTOP)
     second = subprocess.run(
         [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1"],
         cwd=work,
@@ -162,16 +171,19 @@ def test_a_killed_run_recovers_by_itself(tmp_path):
     )
     assert second.returncode == 2, second.stdout + second.stderr
     assert "another Sightline run is in progress" in second.stderr
-    assert first.poll() is None, "the first run ended before it could be killed"
+    assert first.poll() is None, "the first run ended before it could be paused"
     os.killpg(first.pid, signal.SIGKILL)
     first.wait(timeout=60)
+    done = list((work / "intermediate").rglob("orientation.parquet"))
+    assert len(done) < 4, "the run was not cut off"
     # plain `sightline run` (what `make` runs) completes: stale lock removed, cut-off jobs rerun
     again = _sightline_run(work)
-    out, _ = again.communicate(timeout=900)
-    assert again.returncode == 0, out[-4000:]
+    again.wait(timeout=1800)
+    assert again.returncode == 0, (work / "run-output.txt").read_text()[-4000:]
+    assert len(list((work / "intermediate").rglob("orientation.parquet"))) == 4
     clean = _sightline_run(runs["clean"])
-    out_clean, _ = clean.communicate(timeout=900)
-    assert clean.returncode == 0, out_clean[-4000:]
+    clean.wait(timeout=1800)
+    assert clean.returncode == 0, (runs["clean"] / "run-output.txt").read_text()[-4000:]
     recovered, expected = _reports(work), _reports(runs["clean"])
     assert expected and recovered.keys() == expected.keys()
     assert recovered == expected  # the same machine: byte-identical
