@@ -61,14 +61,18 @@ def test_field_pages_escape_session_text():
     metrics = pl.DataFrame({"observers": ["A+B"], "method": ["m"], "n_epochs": [3]})
     obs = pl.DataFrame({"observer": ["A"], "n_fixes": [3]})
     page = pages.metrics_page("s1", HOSTILE_TEXT, df, metrics, obs, HOSTILE_TEXT)
-    summary = pages.summary_page(df, {"bad": f"raw/bad/session.yaml: key {HOSTILE_TEXT!r}"})
+    failed = {
+        "failed_stage": "check_session",
+        "error": f"raw/bad/session.yaml: key {HOSTILE_TEXT!r}",
+    }
+    summary = pages.summary_page(df, {"bad": failed})
     gps = pages.gps_static_page("g1", HOSTILE_TEXT, df, "note")
     for p in (page, summary, gps):
         body = "\n".join(map(escape_text, p.notes)) + "".join(t.as_raw_html() for t in p.tables)
         assert live_markup(body) == [] and "<script" not in body
         assert HOSTILE_TEXT in page_text(body)
     assert page.notes[0].startswith("Field test <b>s1</b>. &lt;script&gt;")
-    assert "<b>bad</b>: raw/bad/session.yaml" in summary.notes[-1]
+    assert "<b>bad</b> (failed in check_session): raw/bad/session.yaml" in summary.notes[-1]
 
 
 def test_validation_verdict_escapes_the_log_name():

@@ -139,8 +139,9 @@ def test_bad_folder_name(tmp_path):
 def test_log_names_snakemake_reads_as_placeholders_fail_that_session(tmp_path, name):
     make(tmp_path, "t", FIELD.replace("log: A.txt", f"log: '{name}'"), [name, "B.txt"])
     make(tmp_path, "ok", FIELD)
+    make_calibrations(tmp_path)
     found = discover_sessions(tmp_path)
-    assert found["ok"].ok
+    assert found["ok"].ok, found["ok"].error
     assert "key 'observers.A.log'" in found["t"].error
     assert "placeholders" in found["t"].error and repr(name) in found["t"].error
 
