@@ -61,7 +61,7 @@ DAMAGED = {
     "random_bytes": (FIELD.format(a="A.txt", b="B.txt"),
                      {"A.txt": "log", "B.txt": bytes(range(256)) * 20}, "ingest", "B.txt"),
     "cut_gz": (FIELD.format(a="A.txt.gz", b="B.txt"), {"A.txt.gz": "cut", "B.txt": "log"},
-               "ingest", "gzip"),
+               "ingest", "A.txt.gz: cannot be read"),
     "window_out": (FIELD.format(a="A.txt", b="B.txt") + "window_s: [5000, 6000]\n",
                    {"A.txt": "log", "B.txt": "log"}, "validate", "window_s"),
     "missing_cal": (FIELD.format(a="A.txt", b="B.txt") + "calibration: {magnetometer: nope}\n",

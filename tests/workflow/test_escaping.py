@@ -80,7 +80,9 @@ def _smk(work: Path, *args: str) -> str:
         timeout=900,
     )
     out = proc.stdout + proc.stderr
-    assert proc.returncode == 0, out[-5000:]
+    # 3: the run completed and some sessions failed (the deliberately broken ones, whose
+    # summary rows are asserted on below)
+    assert proc.returncode in (0, 3), out[-5000:]
     return out
 
 
