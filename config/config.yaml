@@ -158,7 +158,9 @@ metrics:                          # per session and summary: error statistics an
     gps_bias_sigma_m: 2.9         # slow GPS offset of each observer per horizontal axis, not divided by the fixes (report Figs. 6-2/6-3: mean offset 3.6 m = sigma sqrt(pi/2)), m
     heading_bias_sigma_deg: 1.5   # heading error of each observer left after magnetometer calibration (0.5 uT residual offset on a 20 uT horizontal field), deg
     heading_bias_uncalibrated_sigma_deg: 20.0  # the same without a magnetometer calibration session (hard iron of tens of uT), deg
-    batches: 10                   # batches of epochs for the scatter of the mean (batch means), count
+    max_batches: 20               # batches of epochs the scatter of the mean (batch means) starts from; halved while the batch means are serially correlated, count
+    min_batches: 5                # fewest batches the halving stops at (k = 4 would need the 2-D quantile 57 instead of 6.0), count
+    batch_test_level: 0.10        # one-sided level of the test for positive lag-1 correlation of the batch means (a missed correlation costs coverage, a needless merge only width), fraction
 
 validation:                       # ingest + validate stages: what a usable log is (README "Validation")
   required_streams:               # streams each session kind needs (acc, gyr, mag, gps, ori); gyr optional for field tests

@@ -824,7 +824,9 @@ properties:
         - gps_bias_sigma_m
         - heading_bias_sigma_deg
         - heading_bias_uncalibrated_sigma_deg
-        - batches
+        - max_batches
+        - min_batches
+        - batch_test_level
         properties:
           gps_bias_sigma_m:
             description: 'slow GPS offset of each observer per horizontal axis, not divided by the fixes
@@ -843,10 +845,22 @@ properties:
             type: number
             exclusiveMinimum: 0
             maximum: 90
-          batches:
-            description: batches of epochs for the scatter of the mean (batch means) (count)
+          max_batches:
+            description: batches of epochs the scatter of the mean (batch means) starts from; halved while
+              the batch means are serially correlated (count)
             type: integer
-            minimum: 2
+            minimum: 3
+          min_batches:
+            description: fewest batches the halving stops at (k = 4 would need the 2-D quantile 57 instead
+              of 6.0) (count)
+            type: integer
+            minimum: 3
+          batch_test_level:
+            description: one-sided level of the test for positive lag-1 correlation of the batch means
+              (a missed correlation costs coverage, a needless merge only width) (fraction)
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
       cep_levels:
         description: CEP probabilities (columns cep50_m, cep95_m) (fraction)
         type: array

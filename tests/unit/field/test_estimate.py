@@ -69,7 +69,7 @@ def test_biases_are_not_divided_by_the_number_of_epochs():
         sol = solve_lines(lines, "2d", 0.0)
         en = np.column_stack([sol["e_m"], sol["n_m"]])
         out[epochs] = est.mean_covariance(
-            lines, "2d", np.ones(epochs, bool), en, [2.9, 2.9], [1.5, 1.5], 10
+            lines, "2d", np.ones(epochs, bool), en, [2.9, 2.9], [1.5, 1.5], EstimateUncertainty()
         )
     for part in ("position", "heading"):
         np.testing.assert_allclose(out[10][part], out[1000][part], rtol=0.02, atol=0.1)
@@ -106,9 +106,9 @@ def test_ellipse_covers_simulated_biases_95_percent():
         sol = solve_lines(lines, "ls3d", 0.0)
         en = np.column_stack([sol["e_m"], sol["n_m"]])
         parts = est.mean_covariance(
-            lines, "ls3d", np.ones(epochs, bool), en, [2.9] * 3, [1.5] * 3, 10
+            lines, "ls3d", np.ones(epochs, bool), en, [2.9] * 3, [1.5] * 3, EstimateUncertainty()
         )
-        a, b, azm = est.ellipse95(parts["cov"])
+        a, b, azm = est.ellipse95(parts["cov"], parts["dof"])
         inside += est.inside_ellipse(-en.mean(axis=0), a, b, azm)
     assert 0.90 <= inside / trials <= 0.99
 
@@ -117,3 +117,99 @@ def test_inside_and_scale():
     assert est.inside_ellipse([0.0, 2.9], 3.0, 1.0, 0.0)  # along the major axis (north)
     assert not est.inside_ellipse([1.1, 0.0], 3.0, 1.0, 0.0)
     assert est.ellipse_scale([2.0, 0.0], 4.0, 1.0, 90.0) == pytest.approx(0.5)
+
+
+def _ar1(rng, trials, epochs, phi):
+    """Stationary AR(1) series (trials, epochs, 2) of unit innovations."""
+    from scipy.signal import lfilter
+
+    e = rng.normal(0.0, 1.0, (trials, epochs, 2))
+    e[:, 0] /= np.sqrt(1 - phi**2)  # start in the stationary distribution
+    return lfilter([1.0], [1.0, -phi], e, axis=1)
+
+
+def test_region_quantile_is_hotelling_and_tends_to_chi2():
+    for k in (3, 5, 10, 20):
+        hotelling = 2 * (k - 1) / (k - 2) * stats.f.ppf(0.95, 2, k - 2)
+        assert est.region_quantile(k - 1) == pytest.approx(hotelling)
+    assert est.region_quantile(float("inf")) == pytest.approx(CHI2_95)
+    assert est.region_quantile(1e6) == pytest.approx(CHI2_95, rel=1e-4)
+    q = [est.region_quantile(d) for d in (2, 4, 9, 19, 100)]
+    assert all(a > b for a, b in zip(q, q[1:], strict=False)) and q[-1] > CHI2_95
+    assert est.region_quantile(9) / CHI2_95 == pytest.approx(10.04 / 5.99, rel=1e-3)  # k = 10
+    assert np.isnan(est.region_quantile(1.0)) and np.isnan(est.region_quantile(float("nan")))
+
+
+def test_effective_dof_limits():
+    s = np.diag([1.0, 0.3])
+    assert est.effective_dof(s, s, 10) == pytest.approx(9.0)  # no known part: k - 1
+    assert est.effective_dof(np.zeros((2, 2)), s, 10) == float("inf")  # no scatter
+    assert 9.0 < est.effective_dof(s, s + np.eye(2), 10) < 100.0
+    assert np.isnan(est.effective_dof(s, s, 2))
+    # the ellipse grows by sqrt(q(nu) / chi2) over the known-covariance one
+    a_known, _, _ = est.ellipse95(s)
+    a_est, _, _ = est.ellipse95(s, 4.0)
+    assert a_est / a_known == pytest.approx(np.sqrt(est.region_quantile(4.0) / CHI2_95))
+
+
+def test_choose_batches_merges_correlated_batch_means_only():
+    rng = np.random.default_rng(11)
+    white = _ar1(rng, 200, 140, 0.0)
+    ks = np.array([est.choose_batches(x, 20, 5, 0.10) for x in white])
+    assert set(ks) <= {20, 10, 5}
+    # independent epochs: two one-sided 10 % tests per stage; most keep all 20 batches
+    assert np.mean(ks == 20) > 0.7
+    slow = _ar1(rng, 200, 140, 0.97)  # correlation time ~65 epochs: batches of 7 see nothing
+    assert np.mean([est.choose_batches(x, 20, 5, 0.10) == 5 for x in slow]) > 0.85
+    assert est.choose_batches(white[0][:5], 20, 5, 0.10) == 5  # under 6 epochs: each a batch
+    cov, k = est.scatter_of_mean(white[0][:2], 20, 5, 0.10)
+    assert k == 0 and np.isnan(cov).all()
+
+
+def test_small_sample_region_covers_95_percent_with_few_batches():
+    """Correlated (AR(1)) epochs, 5 long batches: the chi2 ellipse of the batch-means
+    covariance under-covers; the Hotelling one covers 95 %."""
+    rng = np.random.default_rng(12)
+    hot = chi = 0
+    series = _ar1(rng, 3000, 300, 0.5)  # batches of 60 epochs, correlation time 3 epochs
+    for x in series:
+        cov, k = est.scatter_of_mean(x, 5, 5, 0.10)
+        m = x.mean(axis=0)
+        d2 = m @ np.linalg.solve(cov, m)
+        hot += d2 <= est.region_quantile(k - 1)
+        chi += d2 <= CHI2_95
+    assert 0.935 <= hot / len(series) <= 0.965
+    assert chi / len(series) < 0.85
+
+
+def test_effective_dof_region_with_priors_covers_95_percent():
+    """Scatter from 5 batch means plus a known bias of comparable size and another shape:
+    the effective-dof ellipse covers 95 % (chi2 would not; Hotelling on all would over-cover)."""
+    rng = np.random.default_rng(13)
+    sig, prior, k, trials = np.diag([1.0, 0.3]), np.diag([0.3, 1.0]), 5, 4000
+    inside = {"nu": 0, "chi2": 0}
+    all_means = rng.multivariate_normal([0, 0], sig * k, (trials, k))  # cov of the mean: sig
+    all_bias = rng.multivariate_normal([0, 0], prior, trials)
+    for means, bias in zip(all_means, all_bias, strict=True):
+        m = means.mean(axis=0) + bias
+        s = np.cov(means.T) / k
+        d2 = m @ np.linalg.solve(s + prior, m)
+        inside["nu"] += d2 <= est.region_quantile(est.effective_dof(s, s + prior, k))
+        inside["chi2"] += d2 <= CHI2_95
+    assert 0.935 <= inside["nu"] / trials <= 0.965
+    assert inside["chi2"] / trials < 0.92
+
+
+def test_batch_rule_and_correction_on_correlated_epochs():
+    """The whole scatter rule (20 batches down to 5) on 14 s of 10 Hz epochs with a 2 s
+    correlation time: far closer to 95 % than 10 fixed batches with chi2."""
+    rng = np.random.default_rng(14)
+    series = _ar1(rng, 1000, 140, 0.9)
+    ours = old = 0
+    for x in series:
+        m = x.mean(axis=0)
+        cov, k = est.scatter_of_mean(x, 20, 5, 0.10)
+        ours += m @ np.linalg.solve(cov, m) <= est.region_quantile(k - 1)
+        fixed = est.batch_means_cov(x, 10)
+        old += m @ np.linalg.solve(fixed, m) <= CHI2_95
+    assert ours / len(series) > 0.85 and old / len(series) < 0.75

@@ -3,9 +3,15 @@
 The estimate of a solution group is the mean of its included epoch solutions. Its covariance
 sums the errors that do *not* average out over a session:
 
-* the epoch scatter, as the covariance of the mean by batch means (the epochs are split into
-  ``batches`` consecutive batches; the covariance of the batch means divided by their number),
-  which accounts for the autocorrelation of hand sway, fusion error and GPS wander;
+* the epoch scatter, as the covariance of the mean by batch means: the epochs are split into
+  consecutive batches and the sample covariance of the batch means, divided by their number
+  ``k``, estimates the covariance of the overall mean while keeping the autocorrelation of hand
+  sway, fusion error and GPS wander. Batch means are only independent when a batch is long
+  against the correlation time of the series, so ``k`` is chosen from the data
+  (:func:`choose_batches`): start with ``max_batches``; while the batch means show a
+  significantly positive lag-1 serial correlation (von Neumann / Young's C test, one-sided at
+  ``batch_test_level``, on each principal axis of the batch means), merge adjacent batches to
+  half as many, never below ``min_batches``;
 * each observer's slow GPS offset, a prior of ``gps_bias_sigma_m`` per horizontal axis (the
   offset of a phone's fix from the truth stays for minutes: it is not divided by the number of
   fixes), or ``surveyed_sigma_m`` for tape-measure positions;
@@ -15,8 +21,25 @@ sums the errors that do *not* average out over a session:
 The biases reach the estimate through the Jacobian of the mean solution with respect to a
 constant offset of each observer's east / north position and azimuth, by central differences
 of the same intersection method over the same epochs (so a walking observer's changing
-geometry is included). ``C = C_scatter + J S J^T`` (east, north), and the 95 % ellipse has
-semi-axes ``sqrt(chi2_2(0.95) lambda)`` and the major axis' azimuth clockwise from north.
+geometry is included). ``C = S + P`` (east, north) with ``S`` the scatter part and ``P`` the
+(known) bias priors.
+
+The 95 % region is small-sample honest. ``S`` is estimated from ``k`` batch means (``k - 1``
+degrees of freedom), so for ``P = 0`` the exact region of the mean is Hotelling's:
+``T^2 <= 2 (k-1)/(k-2) F_{2,k-2}(0.95)``, not ``chi2_2(0.95)`` (10.0 against 6.0 for
+``k = 10``). With both parts the ellipse uses the Hotelling quantile of an effective number of
+degrees of freedom of ``C``, by the multivariate Satterthwaite matching of Nel & van der Merwe
+(1986, the multivariate Behrens-Fisher problem), with the known priors as a part of infinite
+degrees of freedom::
+
+    nu = (tr(C^2) + tr(C)^2) / ((tr(S^2) + tr(S)^2) / (k - 1))
+    q  = 2 nu / (nu - 1) F_{2, nu-1}(0.95)        (-> chi2_2(0.95) as nu -> inf)
+
+so it is exact in both limits (``P = 0``: Hotelling with ``nu = k - 1``; ``S = 0``: the
+known-covariance ``chi2``). The semi-axes are ``sqrt(q lambda)`` of ``C``, the major axis'
+azimuth clockwise from north. (Inflating ``S`` alone by the ratio of the two quantiles is also
+exact in both limits, but over-covers in between: 98 % instead of 95 % for ``k = 5`` and
+comparable parts in a Monte Carlo of normal batch means, against 94-95 % for this one.)
 """
 
 from __future__ import annotations
@@ -27,6 +50,7 @@ from typing import Any
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
+from scipy import stats
 
 from sightline.field.intersect import LineSet, group_lines, solve_lines
 from sightline.field.metrics import ellipse_from_cov
@@ -50,15 +74,22 @@ ESTIMATE_COLUMNS = (
     "ellipse95_a_m",
     "ellipse95_b_m",
     "ellipse95_azimuth_deg",
+    "ellipse95_dof",
     "n_eff_epochs",
+    "scatter_batches",
     "sigma_scatter_m",
     "sigma_position_bias_m",
     "sigma_heading_bias_m",
 )
 
 
+def batch_means(en_m: NDArray[np.float64], batches: int) -> NDArray[np.float64]:
+    """Means (k, 2) of ``batches`` consecutive, near-equal batches of epochs (E, 2)."""
+    return np.array([chunk.mean(axis=0) for chunk in np.array_split(en_m, batches)])
+
+
 def batch_means_cov(en_m: NDArray[np.float64], batches: int) -> NDArray[np.float64]:
-    """Covariance (2, 2) m^2 of the mean of correlated epochs (E, 2), by batch means.
+    """Covariance (2, 2) m^2 of the mean of correlated epochs (E, 2), by ``batches`` batches.
 
     The epochs (in time order) are split into ``min(batches, E // 2)`` consecutive batches;
     the sample covariance of the batch means divided by their number estimates the covariance
@@ -72,8 +103,91 @@ def batch_means_cov(en_m: NDArray[np.float64], batches: int) -> NDArray[np.float
     b = min(int(batches), e // 2)
     if b < 2:
         return np.cov(x.T) / e
-    means = np.array([chunk.mean(axis=0) for chunk in np.array_split(x, b)])
-    return np.cov(means.T, ddof=1) / b
+    return np.cov(batch_means(x, b).T, ddof=1) / b
+
+
+def serial_correlation_z(means: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Standardized lag-1 serial correlation (2,) of batch means (k, 2) on their principal axes.
+
+    Young's C statistic ``1 - sum(diff^2) / (2 sum((x - mean)^2))`` (one minus half the von
+    Neumann ratio) of the batch means projected on each eigenvector of their covariance, over
+    its standard deviation under independence ``sqrt((k-2) / ((k-1)(k+1)))``: about standard
+    normal for independent batch means, large and positive when they are correlated. An axis
+    without spread gives 0. Needs ``k >= 3``.
+    """
+    m = np.asarray(means, float)
+    k = len(m)
+    dev = m - m.mean(axis=0)
+    _, vec = np.linalg.eigh(np.cov(dev.T))
+    z = np.zeros(2)
+    for i, axis in enumerate(vec.T):
+        y = dev @ axis
+        ss = float(y @ y)
+        if ss > 0:
+            c = 1.0 - float(np.sum(np.diff(y) ** 2)) / (2.0 * ss)
+            z[i] = c / np.sqrt((k - 2) / ((k - 1) * (k + 1)))
+    return z
+
+
+def choose_batches(
+    en_m: NDArray[np.float64], max_batches: int, min_batches: int, level: float
+) -> int:
+    """The number of batches of :func:`scatter_of_mean`, from the epochs (E, 2) themselves.
+
+    Start with ``min(max_batches, E // 2)``; while more than ``min_batches`` and the batch
+    means' lag-1 serial correlation is significantly positive on either principal axis
+    (:func:`serial_correlation_z` above the one-sided normal quantile of ``level``), merge to
+    ``max(k // 2, min_batches)`` batches (each batch about twice as long). Under 3 possible
+    batches (fewer than 6 epochs) each epoch is its own batch (white noise assumed).
+    """
+    x = np.asarray(en_m, float)
+    k = min(int(max_batches), len(x) // 2)
+    if k < 3:
+        return len(x)
+    z_crit = stats.norm.ppf(1.0 - level)
+    while k > min_batches and np.any(serial_correlation_z(batch_means(x, k)) > z_crit):
+        k = max(k // 2, int(min_batches))
+    return k
+
+
+def scatter_of_mean(
+    en_m: NDArray[np.float64], max_batches: int, min_batches: int, level: float
+) -> tuple[NDArray[np.float64], int]:
+    """Covariance (2, 2) m^2 of the mean of the epochs (E, 2) from the scatter, and the number
+    of batches ``k`` it comes from (``k - 1`` degrees of freedom; :func:`choose_batches`).
+
+    NaN and 0 for fewer than 3 epochs (no 2-D region can be estimated from them).
+    """
+    x = np.asarray(en_m, float)
+    if len(x) < 3:
+        return np.full((2, 2), np.nan), 0
+    k = choose_batches(x, max_batches, min_batches, level)
+    return np.cov(batch_means(x, k).T, ddof=1) / k, k
+
+
+def effective_dof(scatter: NDArray[np.float64], total: NDArray[np.float64], batches: int) -> float:
+    """Effective degrees of freedom of ``total = scatter + known`` (2, 2) when ``scatter`` is
+    estimated from ``batches`` batch means and the rest is known (Nel & van der Merwe 1986):
+    ``(tr(C^2) + tr(C)^2) / ((tr(S^2) + tr(S)^2) / (k - 1))``; ``k - 1`` when the known part
+    is zero, infinite when the scatter is. NaN when not finite or ``k < 3``."""
+    s, c = np.asarray(scatter, float), np.asarray(total, float)
+    if batches < 3 or not (np.all(np.isfinite(s)) and np.all(np.isfinite(c))):
+        return float("nan")
+    den = (np.trace(s @ s) + np.trace(s) ** 2) / (batches - 1)
+    if den <= 0:
+        return float("inf")
+    return float((np.trace(c @ c) + np.trace(c) ** 2) / den)
+
+
+def region_quantile(dof: float, prob: float = ELLIPSE_PROB) -> float:
+    """Quantile of the 2-D region of a mean whose covariance has ``dof`` degrees of freedom:
+    Hotelling's ``2 dof / (dof - 1) F_{2, dof-1}(prob)``, ``chi2_2(prob)`` for infinite
+    ``dof``; NaN for ``dof <= 1`` or NaN."""
+    if not dof > 1:
+        return float("nan")
+    if np.isinf(dof):
+        return float(stats.chi2.ppf(prob, 2))
+    return float(2 * dof / (dof - 1) * stats.f.ppf(prob, 2, dof - 1))
 
 
 def bias_jacobian(lines: LineSet, method: str, included: NDArray[np.bool_]) -> NDArray:
@@ -122,10 +236,12 @@ def bias_covariances(
     return jp @ np.diag(pos_var) @ jp.T, jh @ np.diag(head_var) @ jh.T
 
 
-def ellipse95(cov_en: NDArray[np.float64]) -> tuple[float, float, float]:
+def ellipse95(cov_en: NDArray[np.float64], dof: float = float("inf")) -> tuple[float, float, float]:
     """95 % semi-axes (m) and major-axis azimuth (deg clockwise from north, [0, 180)) of a
-    (2, 2) east-north covariance; NaN when it is not finite."""
-    return ellipse_from_cov(cov_en, ELLIPSE_PROB)
+    (2, 2) east-north covariance with ``dof`` degrees of freedom (:func:`region_quantile`;
+    infinite: known, ``chi2_2``); NaN when it is not finite."""
+    grow = region_quantile(dof) / region_quantile(float("inf"))
+    return ellipse_from_cov(np.asarray(cov_en, float) * grow, ELLIPSE_PROB)
 
 
 def heading_sigmas_deg(
@@ -145,7 +261,7 @@ def mean_covariance(
     en_m: NDArray[np.float64],
     position_sigma_m: Sequence[float],
     heading_sigma_deg: Sequence[float],
-    batches: int,
+    cfg: EstimateUncertainty,
 ) -> dict[str, Any]:
     """Covariance (2, 2) of the mean estimate and its parts.
 
@@ -161,16 +277,19 @@ def mean_covariance(
         The included solutions (east, north), m, in time order.
     position_sigma_m, heading_sigma_deg : sequence (K,)
         Bias priors of each observer (m per horizontal axis, deg).
-    batches : int
-        Batch count of :func:`batch_means_cov`.
+    cfg : EstimateUncertainty
+        The batch rule (``max_batches``, ``min_batches``, ``batch_test_level``) of
+        :func:`scatter_of_mean`.
 
     Returns
     -------
     dict
-        ``cov`` (2, 2) m^2 and its parts ``scatter``, ``position``, ``heading`` (each (2, 2)),
-        and ``n_eff`` (the epochs' covariance trace over the scatter-of-the-mean trace).
+        ``cov`` (2, 2) m^2 and its parts ``scatter``, ``position``, ``heading`` (each (2, 2));
+        ``batches`` (the batch count of the scatter), ``dof`` (:func:`effective_dof` of
+        ``cov``) and ``n_eff`` (the epochs' covariance trace over the scatter-of-the-mean
+        trace).
     """
-    scatter = batch_means_cov(en_m, batches)
+    scatter, k = scatter_of_mean(en_m, cfg.max_batches, cfg.min_batches, cfg.batch_test_level)
     if included.any():
         jac = bias_jacobian(lines, method, included)
         pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg)
@@ -180,11 +299,14 @@ def mean_covariance(
     raw = np.trace(np.cov(np.asarray(en_m, float).T)) if n >= 2 else np.nan
     tr = np.trace(scatter)
     n_eff = float(np.clip(raw / tr, 1.0, n)) if n >= 2 and tr > 0 else float(n)
+    cov = scatter + pos + head
     return {
-        "cov": scatter + pos + head,
+        "cov": cov,
         "scatter": scatter,
         "position": pos,
         "heading": head,
+        "batches": k,
+        "dof": effective_dof(scatter, cov, k),
         "n_eff": n_eff,
     }
 
@@ -195,7 +317,7 @@ def estimate_columns(
     """The ``ESTIMATE_COLUMNS`` of a metrics row from :func:`mean_covariance` and the mean
     position (``mean_lat_deg, mean_lon_deg, mean_alt_m``); ``est_alt_m`` NaN for 2-D."""
     cov = np.asarray(parts["cov"], float)
-    a, b, az = ellipse95(cov)
+    a, b, az = ellipse95(cov, parts["dof"])
 
     def rss(c: NDArray) -> float:
         return float(np.sqrt(np.trace(c))) if np.all(np.isfinite(c)) else float("nan")
@@ -210,7 +332,9 @@ def estimate_columns(
         "ellipse95_a_m": a,
         "ellipse95_b_m": b,
         "ellipse95_azimuth_deg": az,
+        "ellipse95_dof": float(parts["dof"]),
         "n_eff_epochs": float(parts["n_eff"]),
+        "scatter_batches": float(parts["batches"]),
         "sigma_scatter_m": rss(parts["scatter"]),
         "sigma_position_bias_m": rss(parts["position"]),
         "sigma_heading_bias_m": rss(parts["heading"]),
@@ -255,7 +379,7 @@ def group_estimate(
     sess : mapping
         ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``).
     cfg : EstimateUncertainty
-        The bias priors and the batch count (``metrics.uncertainty``).
+        The bias priors and the batch rule (``metrics.uncertainty``).
     surveyed_sigma_m : float
         The position bias of tape-measure positions (``intersection.surveyed_sigma_m``).
     mean_geo : mapping
@@ -284,6 +408,6 @@ def group_estimate(
         en,
         [pos_sigma] * len(observers),
         heading_sigmas_deg(observers, sess.get("calibration"), cfg),
-        cfg.batches,
+        cfg,
     )
     return estimate_columns(parts, mean_geo, method == "2d")

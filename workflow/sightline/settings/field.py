@@ -133,8 +133,25 @@ class EstimateUncertainty(Section):
         exclusiveMinimum=0,
         maximum=90,
     )
-    batches: int = setting(
-        10, "count", "batches of epochs for the scatter of the mean (batch means)", minimum=2
+    max_batches: int = setting(
+        20,
+        "count",
+        "batches of epochs the scatter of the mean (batch means) starts from; halved while "
+        "the batch means are serially correlated",
+        minimum=3,
+    )
+    min_batches: int = setting(
+        5,
+        "count",
+        "fewest batches the halving stops at (k = 4 would need the 2-D quantile 57 instead of 6.0)",
+        minimum=3,
+    )
+    batch_test_level: float = setting(
+        0.10,
+        "fraction",
+        "one-sided level of the test for positive lag-1 correlation of the batch means (a "
+        "missed correlation costs coverage, a needless merge only width)",
+        **PROBABILITY,
     )
 
 
