@@ -17,9 +17,11 @@ Usage::
 
     .venv/bin/python scripts/ellipse_coverage.py [--sessions 40] [--cores 2]
         [--duration-s 20] [--seed 70000] [--out reports/ellipse_coverage] [--keep DIR]
+    .venv/bin/python scripts/ellipse_coverage.py --from-sessions OUT/sessions.csv --out OUT
 
 Writes ``<out>/sessions.csv`` (one row per session and method) and ``<out>/coverage.md`` (the
-table: coverage with its Clopper-Pearson 95 % interval, median semi-axes, and the factor the
+table: coverage with its Clopper-Pearson 95 % interval (a session without an ellipse is a
+miss), median semi-axes, and the factor the
 ellipses would need for exactly 95 % coverage); prints the table.
 """
 
@@ -141,6 +143,9 @@ def outcomes(work: Path, sessions: pl.DataFrame) -> pl.DataFrame:
             a, b, az = r["ellipse95_a_m"], r["ellipse95_b_m"], r["ellipse95_azimuth_deg"]
             e = np.asarray(err, float)
             scale = ellipse_scale(e, a, b, az)  # the growth this ellipse needs to reach the truth
+            has_ellipse = bool(np.isfinite(scale))
+            if not has_ellipse:  # no estimate, or under 3 included epochs: no ellipse to hold it
+                scale = float("inf")
             rows.append(
                 {
                     **s,
@@ -153,7 +158,10 @@ def outcomes(work: Path, sessions: pl.DataFrame) -> pl.DataFrame:
                     "sigma_scatter_m": r["sigma_scatter_m"],
                     "sigma_position_bias_m": r["sigma_position_bias_m"],
                     "sigma_heading_bias_m": r["sigma_heading_bias_m"],
+                    "ellipse95_dof": r["ellipse95_dof"],
+                    "scatter_batches": r["scatter_batches"],
                     "scale_to_truth": scale,
+                    "ellipse": has_ellipse,
                     "inside": scale <= 1.0,
                 }
             )
@@ -167,24 +175,34 @@ def clopper_pearson(k: int, n: int, level: float = 0.95) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+def scale_quantile(scale: np.ndarray, level: float = ELLIPSE_PROB) -> float:
+    """The ``level`` quantile (linear) of the scales to the truth; infinite when it interpolates
+    towards a session without an ellipse (infinite scale)."""
+    with np.errstate(invalid="ignore"):
+        q = float(np.quantile(scale, level))
+    return float("inf") if np.isnan(q) else q
+
+
 def table(res: pl.DataFrame, by: str) -> pl.DataFrame:
     """Coverage per value of ``by``: sessions, inside, fraction, interval, medians."""
     rows = []
     for key, g in res.group_by(by, maintain_order=True):
         k, n = int(g["inside"].sum()), g.height
+        est = g.filter(pl.col("ellipse"))  # the medians: of the sessions with an ellipse
         lo, hi = clopper_pearson(k, n)
         rows.append(
             {
                 by: key[0],
                 "sessions": n,
+                "no_ellipse": int((~g["ellipse"]).sum()),
                 "inside": k,
                 "coverage": k / n,
                 "ci95_low": lo,
                 "ci95_high": hi,
-                "median_a_m": float(g["ellipse95_a_m"].median()),
-                "median_b_m": float(g["ellipse95_b_m"].median()),
-                "median_error_m": float(g["error_m"].median()),
-                "scale_for_95": float(np.quantile(g["scale_to_truth"].to_numpy(), 0.95)),
+                "median_a_m": float(est["ellipse95_a_m"].median()),
+                "median_b_m": float(est["ellipse95_b_m"].median()),
+                "median_error_m": float(est["error_m"].median()),
+                "scale_for_95": scale_quantile(g["scale_to_truth"].to_numpy()),
             }
         )
     return pl.DataFrame(rows).sort(by)
@@ -200,6 +218,23 @@ def markdown(df: pl.DataFrame) -> str:
     return "\n".join([head, sep, *body])
 
 
+def report(res: pl.DataFrame, run: str) -> str:
+    """The coverage tables (markdown) of the outcomes ``res``; ``run`` says where they come from."""
+    parts = [
+        f"Coverage of the {ELLIPSE_PROB:.0%} ellipse of the mean estimate, joint observer set, "
+        f"GPS positions: {run}. A session without an ellipse (`no_ellipse`: no estimate, or "
+        "fewer than 3 included epochs) counts as a miss. `scale_for_95`: the factor the "
+        "ellipses would need for exactly 95 % coverage (1 = just right, below 1 = larger "
+        "than needed).",
+        "",
+        markdown(table(res, "method")),
+    ]
+    first = res.filter(pl.col("method") == res["method"][0])
+    for by in ("motion", "distance_m", "angle_deg", "n_obs"):
+        parts += ["", f"By {by} (method {res['method'][0]}):", "", markdown(table(first, by))]
+    return "\n".join(parts) + "\n"
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sessions", type=int, default=40)
@@ -208,7 +243,25 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=70000, help="first recording seed")
     ap.add_argument("--out", type=Path, default=REPO / "reports" / "ellipse_coverage")
     ap.add_argument("--keep", type=Path, default=None, help="work folder to keep")
+    ap.add_argument(
+        "--from-sessions",
+        type=Path,
+        default=None,
+        help="rebuild the tables from a sessions.csv of an earlier run (no simulation)",
+    )
     args = ap.parse_args()
+    if args.from_sessions:
+        res = pl.read_csv(args.from_sessions)
+        if "ellipse" not in res.columns:  # written before the column existed
+            ok = res["scale_to_truth"].is_finite()
+            res = res.with_columns(
+                ellipse=ok, scale_to_truth=pl.when(ok).then("scale_to_truth").otherwise(np.inf)
+            )
+        text = report(res, f"from {args.from_sessions}")
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "coverage.md").write_text(text)
+        print(text)
+        return 0
     tmp = None
     if args.keep:
         work = args.keep
@@ -223,19 +276,11 @@ def main() -> int:
     res = outcomes(work, sessions)
     args.out.mkdir(parents=True, exist_ok=True)
     res.write_csv(args.out / "sessions.csv")
-    parts = [
-        f"Coverage of the {ELLIPSE_PROB:.0%} ellipse of the mean estimate: {args.sessions} "
-        f"simulated sessions of {args.duration_s:g} s (seeds from {args.seed}), joint observer "
-        f"set, GPS positions; simulation {t_sim:.0f} s, pipeline {t_run:.0f} s on "
-        f"{args.cores} cores. `scale_for_95`: the factor the ellipses would need for exactly "
-        "95 % coverage (1 = just right, below 1 = larger than needed).",
-        "",
-        markdown(table(res, "method")),
-    ]
-    first = res.filter(pl.col("method") == res["method"][0])
-    for by in ("motion", "distance_m", "angle_deg", "n_obs"):
-        parts += ["", f"By {by} (method {res['method'][0]}):", "", markdown(table(first, by))]
-    text = "\n".join(parts) + "\n"
+    run = (
+        f"{args.sessions} simulated sessions of {args.duration_s:g} s (seeds from {args.seed}); "
+        f"simulation {t_sim:.0f} s, pipeline {t_run:.0f} s on {args.cores} cores"
+    )
+    text = report(res, run)
     (args.out / "coverage.md").write_text(text)
     print(text)
     if tmp is not None:
