@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
-from support import REPO_ROOT, TEST_DATA
+from support import REPO_ROOT, TEST_DATA, copy_repo
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 
@@ -40,13 +40,7 @@ FIELD = (
 
 def _copy(work: Path, includes: tuple[str, ...]) -> Path:
     """A copy of the repository whose ``Snakefile.part`` includes only ``includes``."""
-    work.mkdir(parents=True)
-    for name in ("Snakefile", "workflow", "config", "data", "profiles"):
-        src = REPO_ROOT / name
-        if src.is_dir():
-            shutil.copytree(src, work / name, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, work / name)
+    copy_repo(work, [])
     lines = (work / "Snakefile").read_text().splitlines(keepends=True)
     keep = [
         ln
