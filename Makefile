@@ -13,7 +13,8 @@ all: run
 
 $(BIN)/snakemake: uv.lock pyproject.toml
 	@$(PYTHON) -m uv --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet uv
-	$(PYTHON) -m uv sync --frozen --python $(PYTHON)
+	$(PYTHON) -m uv sync --frozen --compile-bytecode --python $(PYTHON)
+	@$(BIN)/python -m compileall -q workflow/sightline
 	@touch $@
 
 env: $(BIN)/snakemake

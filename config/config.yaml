@@ -1,5 +1,5 @@
 # Sightline configuration. Every tunable of the pipeline lives here, with its unit.
-# Validated against workflow/schemas/config.schema.yaml when the DAG is built.
+# Validated against workflow/schemas/config.schema.json when the DAG is built.
 # A session may override any section in its session.yaml under `params:` (same names).
 
 paths:

@@ -114,7 +114,7 @@ def test_markup_in_session_text_is_escaped_everywhere(tmp_path):
     )
     # the index as rule `index` writes it (its input, every target, is the whole pipeline)
     config = yaml.safe_load((work / "config" / "config.yaml").read_text())
-    sessions = discover_sessions(work / "raw", config, load_schema("config.schema.yaml"))
+    sessions = discover_sessions(work / "raw", config, load_schema("config.schema.json"))
     failed = {s.id: s.error for s in sessions.values() if not s.ok}
     assert sorted(failed) == ["bad_key", "bad_log", "bad_params"], failed
     write_index(reports, reports / "index.html", failed, [FIELD])

@@ -2,8 +2,6 @@
 # optical ground truth, over every .mat trial in benchmarks.broad_dir.
 from pathlib import Path
 
-from sightline.adapters import benchmarks as benchmarks_adapter
-
 BROAD_TRIALS = sorted(
     str(p) for p in Path(config["benchmarks"]["broad_dir"]).glob("*.mat")
 )
@@ -19,6 +17,10 @@ rule broad_benchmark:
         png=f"{BENCH_REPORTS}/broad.png",
     log:
         f"{INTER}/logs/benchmarks/broad.log",
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=60,
     params:
         benchmarks=config["benchmarks"],
         fusion=config["fusion"],

@@ -3,8 +3,6 @@
 # calibrated streams on one time grid. A field test names its calibration sessions in
 # session.yaml `calibration:`; without them it is calibrated without (and says so). A bad
 # name fails that session's calibrate job alone (params `named` carries the problem).
-from sightline.adapters import calibration as calibration_adapter
-
 CAL_REPORTS = f"{REPORTS}/calibration"
 MAG_SWEEPS = sessions_of_kind("magnetometer_sweep")
 GYRO_STILLS = sessions_of_kind("gyro_stationary")
@@ -29,6 +27,12 @@ rule calibrate_magnetometer:
         f"{INTER}/{{session}}/main/logs/calibrate_magnetometer.log",
     wildcard_constraints:
         session="|".join(MAG_SWEEPS) or NEVER,
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=600,
+        runtime=5,
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
         code=code_of("sightline.adapters.calibration:run_magnetometer"),
@@ -54,6 +58,12 @@ rule calibrate_gyroscope:
         f"{INTER}/{{session}}/main/logs/calibrate_gyroscope.log",
     wildcard_constraints:
         session="|".join(GYRO_STILLS) or NEVER,
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=600,
+        runtime=5,
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
         code=code_of("sightline.adapters.calibration:run_gyroscope"),
@@ -67,10 +77,10 @@ rule calibrate:
         gyr=f"{INTER}/{{session}}/{{observer}}/validated/gyr.parquet",
         mag=f"{INTER}/{{session}}/{{observer}}/validated/mag.parquet",
         validation=f"{INTER}/{{session}}/{{observer}}/validation.json",
-        mag_cal=lambda w: calibration_adapter.calibration_input(
+        mag_cal=lambda w: dag.calibration_input(
             SESSIONS, RAW, INTER, w.session, "magnetometer"
         ),
-        gyro_cal=lambda w: calibration_adapter.calibration_input(
+        gyro_cal=lambda w: dag.calibration_input(
             SESSIONS, RAW, INTER, w.session, "gyroscope"
         ),
     output:
@@ -78,16 +88,20 @@ rule calibrate:
         applied=f"{INTER}/{{session}}/{{observer}}/calibration_applied.json",
     log:
         f"{INTER}/{{session}}/{{observer}}/logs/calibrate.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(600, 20),
+        runtime=dag.runtime_min(5, 0.5),
     params:
         calibration=lambda w: session_params(w.session, "calibration"),
-        named=lambda w: calibration_adapter.named_calibrations(SESSIONS, RAW, w.session),
+        named=lambda w: dag.named_calibrations(SESSIONS, RAW, w.session),
         code=code_of("sightline.adapters.calibration:run_calibrate"),
     run:
         run_stage(rule, input, output, params, wildcards, log)
 
 
 TARGETS.append(
-    lambda: calibration_adapter.calibration_targets(
-        MAG_SWEEPS, GYRO_STILLS, INTER, CAL_REPORTS
-    )
+    lambda: dag.calibration_targets(MAG_SWEEPS, GYRO_STILLS, INTER, CAL_REPORTS)
 )

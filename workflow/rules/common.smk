@@ -4,17 +4,33 @@
 # exactly the stages that run the edited module) and per-session failures become records.
 from pathlib import Path
 
+# Planning is light: at parse time the rule files import only these modules (session
+# discovery, paths, params, code fingerprints), never numba, polars, matplotlib or
+# great-tables; the adapters are imported inside the job (tests/unit/dag/).
+from sightline import dag
 from sightline.adapters.runner import code_param as code_of
 from sightline.adapters.runner import run_stage
-from sightline.sessions.discovery import discover_sessions, load_schema, session_config
+from sightline.sessions.discovery import (
+    SESSION_ID,
+    discover_sessions,
+    load_schema,
+    session_config,
+)
 
 RAW = config["paths"]["raw_dir"]
 INTER = config["paths"]["intermediate_dir"]
 REPORTS = config["paths"]["reports_dir"]
-CONFIG_SCHEMA = load_schema("config.schema.yaml")
+CONFIG_SCHEMA = load_schema("config.schema.json")
 SESSIONS = discover_sessions(
     RAW, config, CONFIG_SCHEMA
 )  # bad params: that session fails alone
+
+# Job sizes (docs/cluster.md, "Sizing jobs"): each stage declares `threads:` and
+# `resources:` (mem_mb in MB, runtime in minutes) measured with scripts/size_jobs.py; the
+# size-dependent ones grow with the job's input (dag.mem_mb, dag.runtime_min). On a cluster
+# the stages of one session run as one job: they share the group SESSION_GROUP.
+SESSION_GROUP = "session_{session}"
+
 
 # Each stage family appends the final targets it contributes; the default target and the
 # index page collect them. Entries are strings or callables returning lists of strings.
@@ -44,9 +60,16 @@ def simulated_sessions():
     return sorted(s.id for s in SESSIONS.values() if s.ok and s.spec.get("simulated"))
 
 
+_SESSION_CONFIGS = {}
+
+
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
-    return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+    if session not in _SESSION_CONFIGS:  # merged and validated once per session
+        _SESSION_CONFIGS[session] = session_config(
+            config, SESSIONS[session], CONFIG_SCHEMA
+        )
+    return _SESSION_CONFIGS[session][section]
 
 
 def report_failed_sessions():

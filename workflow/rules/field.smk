@@ -2,9 +2,6 @@
 # session -> the Figure 6-29 summary; and the GPS-on-a-marker reports (Figures 6-2/6-3).
 # Every tunable reaches a rule through params (config sections pose, pairing, intersection,
 # metrics as seen by the session, and the session.yaml values the stage reads).
-from sightline.adapters.field.reports import gps_static_paper
-from sightline.field import session as field_session
-
 FIELD_SESSIONS = sessions_of_kind("field_test")
 GPS_STATIC_SESSIONS = sessions_of_kind("gps_static")
 FIELD_REPORTS = f"{REPORTS}/field_tests"
@@ -28,13 +25,19 @@ rule pose:
     input:
         orientation=f"{INTER}/{{session}}/{{observer}}/orientation.parquet",
         gps=f"{INTER}/{{session}}/{{observer}}/validated/gps.parquet",
-        gps_all=lambda w: field_session.observer_files(
+        gps_all=lambda w: dag.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
     output:
         f"{INTER}/{{session}}/{{observer}}/pose.parquet",
     log:
         f"{INTER}/{{session}}/{{observer}}/logs/pose.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(500, 10),
+        runtime=5,
     params:
         pose=lambda w: session_params(w.session, "pose"),
         code=code_of("sightline.adapters.field.pose:run_pose"),
@@ -44,13 +47,10 @@ rule pose:
 
 rule pair:
     input:
-        poses=lambda w: field_session.observer_files(
-            INTER, SESSIONS[w.session], "pose.parquet"
-        ),
+        poses=lambda w: dag.observer_files(INTER, SESSIONS[w.session], "pose.parquet"),
         validation=lambda w: (
-            field_session.observer_files(INTER, SESSIONS[w.session], "validation.json")
-            if field_session.session_info(SESSIONS[w.session], "mode")["mode"]
-            == "clock"
+            dag.observer_files(INTER, SESSIONS[w.session], "validation.json")
+            if dag.session_info(SESSIONS[w.session], "mode")["mode"] == "clock"
             else []
         ),
     output:
@@ -58,9 +58,15 @@ rule pair:
         report=f"{INTER}/{{session}}/pairing.json",
     log:
         f"{INTER}/{{session}}/logs/pair.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(500, 10),
+        runtime=5,
     params:
         pairing=lambda w: session_params(w.session, "pairing"),
-        session=lambda w: field_session.session_info(
+        session=lambda w: dag.session_info(
             SESSIONS[w.session], "mode", "tolerance_s", "window_s", "clock_offset_s"
         ),
         code=code_of("sightline.adapters.field.pair:run_pair"),
@@ -71,19 +77,21 @@ rule pair:
 rule intersect:
     input:
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_session.observer_files(
-            INTER, SESSIONS[w.session], "pose.parquet"
-        ),
+        poses=lambda w: dag.observer_files(INTER, SESSIONS[w.session], "pose.parquet"),
     output:
         intersections=f"{INTER}/{{session}}/intersections.parquet",
         counts=f"{INTER}/{{session}}/intersection_counts.json",
     log:
         f"{INTER}/{{session}}/logs/intersect.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(500, 10),
+        runtime=5,
     params:
         intersection=lambda w: session_params(w.session, "intersection"),
-        session=lambda w: field_session.session_info(
-            SESSIONS[w.session], "target", "surveyed"
-        ),
+        session=lambda w: dag.session_info(SESSIONS[w.session], "target", "surveyed"),
         code=code_of("sightline.adapters.field.intersect:run_intersect"),
     run:
         run_stage(rule, input, output, params, wildcards, log)
@@ -93,10 +101,8 @@ rule field_metrics:
     input:
         intersections=f"{INTER}/{{session}}/intersections.parquet",
         pairs=f"{INTER}/{{session}}/pairs.parquet",
-        poses=lambda w: field_session.observer_files(
-            INTER, SESSIONS[w.session], "pose.parquet"
-        ),
-        gps=lambda w: field_session.observer_files(
+        poses=lambda w: dag.observer_files(INTER, SESSIONS[w.session], "pose.parquet"),
+        gps=lambda w: dag.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
         paper_values=PAPER_VALUES,
@@ -113,10 +119,16 @@ rule field_metrics:
         geojson=f"{FIELD_REPORTS}/{{session}}/target.geojson",
     log:
         f"{INTER}/{{session}}/logs/field_metrics.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(700, 10),
+        runtime=10,
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
         intersection=lambda w: session_params(w.session, "intersection"),
-        session=lambda w: field_session.session_info(
+        session=lambda w: dag.session_info(
             SESSIONS[w.session],
             "target",
             "surveyed",
@@ -142,6 +154,10 @@ rule field_summary:
         overview=reported(f"{FIELD_REPORTS}/overview.png", "field_summary"),
     log:
         f"{INTER}/logs/field/field_summary.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=10,
     params:
         sessions=FIELD_SESSIONS,
         observers={s: SESSIONS[s].observers() for s in FIELD_SESSIONS},
@@ -164,11 +180,17 @@ rule gps_static:
         ),
     log:
         f"{INTER}/{{session}}/logs/gps_static.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=600,
+        runtime=5,
     params:
         metrics=lambda w: session_params(w.session, "metrics"),
         session=lambda w: {
-            **field_session.session_info(SESSIONS[w.session], "truth", "description"),
-            "paper": gps_static_paper(SESSIONS[w.session], PAPER_VALUES),
+            **dag.session_info(SESSIONS[w.session], "truth", "description"),
+            "paper": dag.gps_static_paper(SESSIONS[w.session], PAPER_VALUES),
         },
         code=code_of("sightline.adapters.field.reports:run_gps_static"),
     run:

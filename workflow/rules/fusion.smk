@@ -2,7 +2,6 @@
 # north), yaw/pitch/roll and the pointing azimuth/elevation of the observer's pointing_axis
 # with their standard deviations. Method and noise from the `fusion` config section
 # (overridable per session under params:).
-from sightline.adapters import fusion as fusion_adapter
 
 
 rule fuse:
@@ -15,6 +14,12 @@ rule fuse:
         info=f"{INTER}/{{session}}/{{observer}}/fusion.json",
     log:
         f"{INTER}/{{session}}/{{observer}}/logs/fuse.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(700, 20),
+        runtime=dag.runtime_min(10, 1),
     params:
         fusion=lambda w: session_params(w.session, "fusion"),
         pointing_axis=lambda w: SESSIONS[w.session]

@@ -1,8 +1,7 @@
 # Io family: raw log -> canonical streams (unvalidated). Sessions of every kind are ingested:
 # field tests per observer, calibration sessions with the single observer `main`
 # (Session.observers()). A log that cannot be read fails its own job.
-from sightline.adapters import io as io_adapter
-from sightline.io.canonical import STREAMS as STREAMS_ALL
+from sightline.layout import STREAMS as STREAMS_ALL
 
 OBS = f"{INTER}/{{session}}/{{observer}}"
 STREAM_OUT = {s: f"{OBS}/streams/{s}.parquet" for s in STREAMS_ALL}
@@ -10,15 +9,23 @@ STREAM_OUT = {s: f"{OBS}/streams/{s}.parquet" for s in STREAMS_ALL}
 
 rule ingest:
     input:
+        # the session's check (ancient: only an edge, so that one session is one cluster job)
+        session=ancient(f"{INTER}/{{session}}/session.json"),
         log=lambda w: str(SESSIONS[w.session].log_path(w.observer)),
         # the files of a per-stream CSV folder, so that editing one re-runs ingest
-        files=lambda w: io_adapter.log_inputs(SESSIONS[w.session].log_path(w.observer)),
+        files=lambda w: dag.log_inputs(SESSIONS[w.session].log_path(w.observer)),
     output:
         **STREAM_OUT,
         unread=f"{OBS}/streams/unread.parquet",
         info=f"{OBS}/streams/ingest.json",
     log:
         f"{OBS}/logs/ingest.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(600, 30),
+        runtime=dag.runtime_min(5, 0.5),
     params:
         format=lambda w: SESSIONS[w.session].observer_spec(w.observer).get("format"),
         code=code_of("sightline.adapters.io:run_ingest"),

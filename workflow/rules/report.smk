@@ -2,9 +2,13 @@
 # the index page, reports/index.html, which links every report under reports/. Included
 # last, so that the index's input (every target the other rule files registered in TARGETS)
 # is complete; the index is registered last, which puts it in `rule all`.
-from sightline.adapters import report as report_adapter
-
 INDEX_HTML = f"{REPORTS}/index.html"
+
+
+# cheap rules that read every other result: on a cluster they run on the submitting host
+localrules:
+    all,
+    index,
 
 
 rule paper_comparison:
@@ -28,6 +32,10 @@ rule paper_comparison:
         parquet=f"{STUDY_DATA}/paper_comparison.parquet",
     log:
         f"{INTER}/logs/studies/paper_comparison.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=10,
     params:
         comparison=config["studies"]["paper_comparison"],
         zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
@@ -47,6 +55,10 @@ rule index:
         INDEX_HTML,
     log:
         f"{INTER}/logs/report/index.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
     params:
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),

@@ -1,6 +1,5 @@
 # Sessions family: every raw/<s>/session.yaml is checked. An invalid session.yaml fails
 # `check_session` (target intermediate/<s>/session.json) alone, with the file and key named.
-from sightline.adapters import sessions as sessions_adapter
 
 
 rule check_session:
@@ -10,6 +9,12 @@ rule check_session:
         f"{INTER}/{{session}}/session.json",
     log:
         f"{INTER}/{{session}}/logs/check_session.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=300,
+        runtime=2,
     params:
         error=lambda w: SESSIONS[w.session].error,
         spec=lambda w: SESSIONS[w.session].spec,
@@ -19,4 +24,4 @@ rule check_session:
 
 
 # session.json of every session; validation.json of every observer of every valid session
-TARGETS.append(lambda: sessions_adapter.targets(SESSIONS, INTER))
+TARGETS.append(lambda: dag.session_targets(SESSIONS, INTER, SESSION_ID))

@@ -3,15 +3,12 @@
 # data file named in config `zero_error`, results in reports/validation/), the Monte Carlo
 # studies of Chapter 5, the Cramer-Rao bound and the efficiency of the weighted
 # least-squares intersection (reports/simulations/).
-from sightline.adapters.studies.outputs import study_outputs
-from sightline.adapters.studies.zero_error import zero_error_groups
-
 ZERO_ERROR_DIR = f"{REPORTS}/validation"
-ZERO_ERROR_GROUPS = zero_error_groups(config["zero_error"]["scenarios_file"])
+ZERO_ERROR_GROUPS = dag.zero_error_groups(config["zero_error"]["scenarios_file"])
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
-STUDY_FIGS = study_outputs(REPORTS, config["studies"])
+STUDY_FIGS = dag.study_outputs(REPORTS, config["studies"])
 
 
 rule mc2d_static:
@@ -31,6 +28,10 @@ rule mc2d_static:
         ),
     log:
         f"{INTER}/logs/studies/mc2d_static.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
@@ -51,6 +52,10 @@ rule mc2d_distance:
         fig_share=reported(f"{SIM}/mc2d_distance_bias_share.png", "mc2d_distance"),
     log:
         f"{INTER}/logs/studies/mc2d_distance.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["mc2d_distance"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
@@ -75,6 +80,10 @@ rule angle_sweep_2d:
         ),
     log:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["angle_sweep_2d"],
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
@@ -92,6 +101,10 @@ rule mc3d_static:
         figs=reported(STUDY_FIGS["mc3d_static"], "mc3d_static"),
     log:
         f"{INTER}/logs/studies/mc3d_static.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
@@ -107,6 +120,10 @@ rule mc3d_noise_sweep:
         figs=reported(STUDY_FIGS["mc3d_noise_sweep"], "mc3d_noise_sweep"),
     log:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_noise_sweep"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
@@ -127,6 +144,10 @@ rule mc3d_moving:
         fig_bounds=reported(f"{SIM}/mc3d_moving_bounds.png", "mc3d_moving"),
     log:
         f"{INTER}/logs/studies/mc3d_moving.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_moving"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
@@ -152,6 +173,10 @@ rule covariance_mapping:
         fig_3d=reported(f"{SIM}/covariance_mapping_3d.png", "covariance_mapping"),
     log:
         f"{INTER}/logs/studies/covariance_mapping.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["covariance_mapping"],
         code=code_of("sightline.adapters.studies.bounds:run_covariance_mapping"),
@@ -167,6 +192,10 @@ rule efficiency:
         fig=reported(f"{SIM}/efficiency.png", "efficiency"),
     log:
         f"{INTER}/logs/studies/efficiency.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
     params:
         study=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.studies.bounds:run_efficiency"),
@@ -186,6 +215,10 @@ rule zero_error_2d:
         ),
     log:
         f"{INTER}/logs/validation/zero_error_2d.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=5,
     params:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_2d"),
@@ -208,6 +241,10 @@ rule zero_error_3d:
         ),
     log:
         f"{INTER}/logs/validation/zero_error_3d.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=5,
     params:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_3d"),

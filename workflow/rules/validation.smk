@@ -1,7 +1,5 @@
 # Validation family: canonical streams -> validated streams, rejected rows (each with its
 # reason) and the validation report. A log that cannot serve fails its own job.
-from sightline.adapters import validation as validation_adapter
-
 SESSION_REPORTS = f"{REPORTS}/sessions"
 VALID_OUT = {f"v_{s}": f"{OBS}/validated/{s}.parquet" for s in STREAMS_ALL}
 
@@ -20,9 +18,15 @@ rule validate:
         csv=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.csv",
     log:
         f"{OBS}/logs/validate.log",
+    group:
+        SESSION_GROUP
+    threads: 1
+    resources:
+        mem_mb=dag.mem_mb(600, 20),
+        runtime=dag.runtime_min(5, 0.5),
     params:
         validation=lambda w: session_params(w.session, "validation"),
-        session=lambda w: validation_adapter.session_info(SESSIONS[w.session]),
+        session=lambda w: dag.validation_info(SESSIONS[w.session]),
         code=code_of("sightline.adapters.validation:run_validate"),
     run:
         run_stage(rule, input, output, params, wildcards, log)

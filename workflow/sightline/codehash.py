@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import json
+import os
 from contextvars import ContextVar
 from functools import cache
 from pathlib import Path
@@ -47,14 +49,9 @@ def _package_of(name: str, path: Path) -> str:
     return name if path.name == "__init__.py" else name.rpartition(".")[0]
 
 
-@cache
-def direct_imports(name: str) -> frozenset[str]:
-    """The ``sightline`` modules that module ``name`` imports (anywhere in its body)."""
-    path = module_file(name)
-    if path is None:
-        return frozenset()
-    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    package = _package_of(name, path)
+def _imported_names(source: bytes, filename: str, package: str) -> list[str]:
+    """Every module name an ``import`` statement of ``source`` names (absolute), sorted."""
+    tree = ast.parse(source, filename=filename)
     found: set[str] = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
@@ -66,7 +63,58 @@ def direct_imports(name: str) -> frozenset[str]:
             found.add(base)
             # `from pkg import mod` imports the submodule when there is one
             found.update(f"{base}.{alias.name}" for alias in node.names)
-    return frozenset(m for m in found if module_file(m) is not None)
+    return sorted(found)
+
+
+def _cache_file() -> Path:
+    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(root) / "sightline" / "module-imports.json"
+
+
+_UNSAVED: set[str] = set()
+
+
+@cache
+def _import_cache() -> dict[str, list[str]]:
+    try:
+        data = json.loads(_cache_file().read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
+
+
+def _save_import_cache() -> None:
+    """Write the cache atomically (several planning processes may write at once)."""
+    path = _cache_file()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps(_import_cache(), sort_keys=True), encoding="utf-8")
+        os.replace(tmp, path)
+        _UNSAVED.clear()
+    except OSError:  # a read-only home: the cache is an optimisation only
+        pass
+
+
+@cache
+def direct_imports(name: str) -> frozenset[str]:
+    """The ``sightline`` modules that module ``name`` imports (anywhere in its body).
+
+    Parsing every module of a closure costs about half a second per workflow parse, so the
+    imported names are cached in ``~/.cache/sightline/module-imports.json`` under the module
+    name and the SHA-256 of its source: a cached entry is exact for that content.
+    """
+    path = module_file(name)
+    if path is None:
+        return frozenset()
+    source = path.read_bytes()
+    key = f"{name}:{hashlib.sha256(source).hexdigest()}"
+    cached = _import_cache().get(key)
+    if not isinstance(cached, list):
+        cached = _imported_names(source, str(path), _package_of(name, path))
+        _import_cache()[key] = cached
+        _UNSAVED.add(key)
+    return frozenset(m for m in cached if module_file(m) is not None)
 
 
 def _absolute(node: ast.ImportFrom, package: str) -> str | None:
@@ -130,4 +178,6 @@ def code_fingerprint(*modules: str) -> dict[str, str]:
         if module_file(name) is None:
             raise ValueError(f"{name}: no such module in the {PACKAGE} package")
         files.update(closure_files(name))
+    if _UNSAVED:
+        _save_import_cache()
     return {f.relative_to(REPO_ROOT).as_posix(): _sha256(f) for f in sorted(files)}

@@ -164,7 +164,7 @@ def test_csv_folder_log_is_allowed(tmp_path):
 
 def test_session_params_merge_and_errors(tmp_path, config):
     make(tmp_path, "t90", FIELD)
-    schema = load_schema("config.schema.yaml")
+    schema = load_schema("config.schema.json")
     session = discover_sessions(tmp_path)["t90"]
     merged = session_config(config, session, schema)
     assert merged["validation"]["gap_threshold_s"] == 1.0
@@ -183,7 +183,7 @@ def test_bad_params_fail_that_session_only_at_discovery(tmp_path, config):
     make(tmp_path, "good", FIELD)
     make_calibrations(tmp_path)
     make(tmp_path, "bad", FIELD.replace("gap_threshold_s: 1.0", "gap_threshold_s: -1"))
-    found = discover_sessions(tmp_path, config, load_schema("config.schema.yaml"))
+    found = discover_sessions(tmp_path, config, load_schema("config.schema.json"))
     assert found["good"].ok
     assert not found["bad"].ok and "params" in found["bad"].error
 
@@ -195,11 +195,11 @@ def test_schema_helpers():
 
 
 def test_the_config_file_passes_its_schema(config):
-    assert schema_errors(config, load_schema("config.schema.yaml")) == []
+    assert schema_errors(config, load_schema("config.schema.json")) == []
 
 
 # ----------------------------------------------------------------- early checks
-SCHEMA = load_schema("config.schema.yaml")
+SCHEMA = load_schema("config.schema.json")
 NO_DECLINATION = FIELD.replace("declination_deg: -14.3\n", "")
 
 

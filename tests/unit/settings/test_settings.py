@@ -18,7 +18,7 @@ from sightline.settings.base import iter_keys
 from sightline.settings.field import Pose
 
 CONFIG_FILE = REPO_ROOT / "config" / "config.yaml"
-SCHEMA_FILE = REPO_ROOT / "workflow" / "schemas" / "config.schema.yaml"
+SCHEMA_FILE = REPO_ROOT / "workflow" / "schemas" / "config.schema.json"
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_every_config_line_has_a_comment():
 
 def test_committed_schema_is_generated_from_the_settings():
     assert SCHEMA_FILE.read_text() == schema_cmd.render(), (
-        "workflow/schemas/config.schema.yaml is out of date: run `sightline config-schema --write`"
+        "workflow/schemas/config.schema.json is out of date: run `sightline config-schema --write`"
     )
 
 

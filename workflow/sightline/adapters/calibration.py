@@ -14,7 +14,6 @@
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +33,6 @@ from sightline.calibration.reports import (
     magnetometer_table,
     point_cloud_figure,
 )
-from sightline.calibration.sessions import named_calibrations
 from sightline.calibration.streams import (
     COLUMNS,
     applied_record,
@@ -46,7 +44,7 @@ from sightline.provenance import write_json, write_parquet
 from sightline.report.tables import write_csv, write_html_page
 from sightline.settings.calibration import Calibration
 
-__all__ = ["calibration_input", "calibration_targets", "named_calibrations", "read_stream"]
+__all__ = ["read_stream"]
 
 
 def read_stream(path: str | Path, stream: str) -> tuple[np.ndarray, np.ndarray]:
@@ -69,34 +67,6 @@ def _write_page(page: Page, html: str | Path, png: str | Path) -> None:
 
 
 # --------------------------------------------------------------------------- DAG helpers
-# The file layout of the calibration artifacts belongs to the rule file; which sessions a
-# field test names (and what is wrong with a name) is sightline.calibration.sessions.
-CALIBRATION_FILES = {"magnetometer": "mag_calibration.json", "gyroscope": "gyro_bias.json"}
-
-
-def calibration_input(
-    sessions: Mapping[str, Any], raw_dir: str, inter_dir: str, session: str, sensor: str
-) -> list[str]:
-    """The calibration artifact of ``sensor`` that ``session`` uses ([] when none is usable)."""
-    cal = named_calibrations(sessions, raw_dir, session)[sensor]
-    return [f"{inter_dir}/{cal}/main/{CALIBRATION_FILES[sensor]}"] if cal else []
-
-
-def calibration_targets(
-    mag_sweeps: list[str], gyro_stills: list[str], inter_dir: str, reports_dir: str
-) -> list[str]:
-    """The calibration artifacts and reports of every calibration session."""
-    out = []
-    for cal in mag_sweeps:
-        out += [
-            f"{inter_dir}/{cal}/main/mag_calibration.json",
-            f"{reports_dir}/{cal}/magnetometer.html",
-        ]
-    for cal in gyro_stills:
-        out += [f"{inter_dir}/{cal}/main/gyro_bias.json", f"{reports_dir}/{cal}/gyroscope.html"]
-    return out
-
-
 # --------------------------------------------------------------------------- magnetometer
 def run_magnetometer(input, output, params, wildcards, log) -> None:
     """Rule ``calibrate_magnetometer``."""

@@ -10,21 +10,8 @@ from pathlib import Path
 
 from sightline.adapters.common import param, stage_log
 from sightline.io import read_log
-from sightline.io.canonical import STREAMS
-from sightline.io.csvlog import stream_files
+from sightline.layout import STREAMS, log_files
 from sightline.provenance import write_json, write_parquet
-
-
-def log_files(path: str | Path) -> list[Path]:
-    """The files a log consists of (a per-stream CSV folder: its stream files)."""
-    path = Path(path)
-    return sorted(stream_files(path).values()) if path.is_dir() else [path]
-
-
-def log_inputs(path: str | Path) -> list[str]:
-    """Extra inputs of ``ingest``: the stream files of a per-stream CSV folder, else none."""
-    path = Path(path)
-    return [str(p) for p in log_files(path)] if path.is_dir() else []
 
 
 def run_ingest(input, output, params, wildcards, log) -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib
 import inspect
 import logging
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -123,6 +124,7 @@ def run_stage(
     session = getattr(wildcards, "session", None) if wildcards is not None else None
     inputs = _files(input)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
+    started = time.perf_counter()
     try:
         if session is not None:
             upstream = failures.first_failure(inputs)
@@ -150,6 +152,21 @@ def run_stage(
             record_failure(stage, output, failure, inputs)
     finally:
         CURRENT_CODE.reset(token)
+        _log(log, stage, logging.INFO, usage_line(time.perf_counter() - started))
+
+
+def usage_line(elapsed_s: float) -> str:
+    """What a job used, for sizing ``threads:`` and ``resources:`` (docs/cluster.md).
+
+    The peak RSS is the process's: the job's own when it runs in a process of its own (a
+    cluster job), the whole Snakemake process's when jobs run in its threads.
+    """
+    import resource
+    import threading
+
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    scope = "job process" if threading.current_thread() is threading.main_thread() else "shared"
+    return f"usage: {elapsed_s:.2f} s in the stage, peak RSS {peak_mb:.0f} MB ({scope})"
 
 
 def _user_errors() -> tuple[type[Exception], ...]:

@@ -7,24 +7,9 @@ parsed spec).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
-
 from sightline.adapters.common import param, stage_log
 from sightline.errors import SessionError
 from sightline.provenance import write_json
-from sightline.sessions.discovery import SESSION_ID
-
-
-def targets(sessions: Mapping[str, Any], inter: str) -> list[str]:
-    """``session.json`` of every session with a valid folder name (the others are listed as
-    failed sessions by the field summary); ``validation.json`` of every observer of valid ones.
-    """
-    out = [f"{inter}/{sid}/session.json" for sid in sorted(sessions) if SESSION_ID.match(sid)]
-    for sid, session in sorted(sessions.items()):
-        if session.ok:
-            out += [f"{inter}/{sid}/{o}/validation.json" for o in session.observers()]
-    return out
 
 
 def run_check_session(input, output, params, wildcards, log) -> None:

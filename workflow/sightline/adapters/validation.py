@@ -24,11 +24,6 @@ from sightline.validation.observer import validate_observer
 from sightline.validation.report import page_notes, page_tables, page_title, summary_tables
 
 
-def session_info(session: Any) -> dict[str, Any]:
-    """The ``session.yaml`` values validation reads: kind and window."""
-    return {"kind": session.spec["kind"], "window_s": session.spec.get("window_s")}
-
-
 def write_report_html(
     report: Mapping[str, Any], html: str | Path, csv: str | Path, title: str
 ) -> None:

@@ -1,8 +1,10 @@
 """``sightline config-schema [--write | --check]``: the config schema made from the settings.
 
-``workflow/schemas/config.schema.yaml`` is generated from the frozen dataclasses of
+``workflow/schemas/config.schema.json`` is generated from the frozen dataclasses of
 :mod:`sightline.settings`; this command prints it, writes it (``--write``) or checks that the
-file on disk is up to date (``--check``, exit 1 when it is not).
+file on disk is up to date (``--check``, exit 1 when it is not). It is JSON, not YAML, because
+every parse of the workflow reads it twice (Snakemake's ``validate`` and session discovery) and
+JSON parses about 50 times faster than pure-Python YAML.
 """
 
 from __future__ import annotations
@@ -11,22 +13,22 @@ import argparse
 import sys
 from pathlib import Path
 
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.yaml"
-HEADER = (
-    "# GENERATED from workflow/sightline/settings/ by `sightline config-schema --write`: do not\n"
-    "# edit. Declare a parameter as a field of its section's dataclass there, give its value in\n"
-    "# config/config.yaml, then regenerate this file.\n"
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "schemas" / "config.schema.json"
+COMMENT = (
+    "GENERATED from workflow/sightline/settings/ by `sightline config-schema --write`: do not "
+    "edit. Declare a parameter as a field of its section's dataclass there, give its value in "
+    "config/config.yaml, then regenerate this file."
 )
 
 
 def render() -> str:
-    """The schema file's text (YAML, keys in declaration order)."""
-    import yaml
+    """The schema file's text (JSON, keys in declaration order, one key per line)."""
+    import json
 
     from sightline.settings import config_schema
 
-    body = yaml.safe_dump(config_schema(), sort_keys=False, width=100, allow_unicode=True)
-    return HEADER + body
+    schema = {"$comment": COMMENT, **config_schema()}
+    return json.dumps(schema, indent=1, ensure_ascii=False) + "\n"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -162,7 +162,7 @@ def _session_limits(session: Session, config: Mapping[str, Any] | None) -> Valid
     Raises ``SightlineError`` (or ``KeyError``) naming the problem for an invalid override.
     """
     if config is not None:
-        merged = session_config(config, session, load_schema("config.schema.yaml"))
+        merged = session_config(config, session, load_schema("config.schema.json"))
         return Validation.from_mapping(merged["validation"], "validation")
     override = (session.spec.get("params") or {}).get("validation")
     return Validation.from_mapping(override, "validation")
@@ -176,7 +176,7 @@ def checked_session(path: Path, config: Mapping[str, Any] | None) -> Session:
     before it is moved into ``raw/``); see :func:`sightline.sessions.checks.early_problems`.
     """
     folder = path if path.name else path.resolve()
-    schema = load_schema("config.schema.yaml") if config is not None else None
+    schema = load_schema("config.schema.json") if config is not None else None
     known: dict[str, Session] = {}
     raw_dir = ((config or {}).get("paths") or {}).get("raw_dir")
     if raw_dir and Path(raw_dir).is_dir():

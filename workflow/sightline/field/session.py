@@ -13,39 +13,14 @@ from typing import Any
 import numpy as np
 import polars as pl
 
+from sightline.dag import gps_static_entry, observer_files, session_info
 from sightline.field.pairing import set_id
 from sightline.geodesy import geodetic_to_enu
 
+__all__ = ["gps_static_entry", "observer_files", "session_info"]
+
 #: A target: latitude, longitude (deg) and altitude (m, or None when not surveyed).
 Target = tuple[float, float, float | None]
-
-
-def observer_files(inter: str, session: Any, name: str) -> list[str]:
-    """``<inter>/<session>/<observer>/<name>`` for every observer of ``session``, in order."""
-    return [f"{inter}/{session.id}/{o}/{name}" for o in session.observers()]
-
-
-def session_info(session: Any, *keys: str) -> dict[str, Any]:
-    """The session.yaml values a field stage reads (its ``params``: a change re-runs it).
-
-    Keys: ``surveyed`` and ``clock_offset_s`` ({observer: value}), ``mode`` (``pairing``,
-    default elapsed), ``tolerance_s`` (``pairing_tolerance_s``), or any top-level key.
-    """
-    spec = session.spec
-    obs = spec.get("observers", {})
-    info: dict[str, Any] = {"session": session.id, "observers": session.observers()}
-    for key in keys:
-        if key == "surveyed":
-            info[key] = {o: obs[o].get("surveyed") for o in sorted(obs)}
-        elif key == "clock_offset_s":
-            info[key] = {o: obs[o].get("clock_offset_s", 0) for o in sorted(obs)}
-        elif key == "mode":
-            info[key] = spec.get("pairing", "elapsed")
-        elif key == "tolerance_s":
-            info[key] = spec.get("pairing_tolerance_s")
-        else:
-            info[key] = spec.get(key)
-    return info
 
 
 def origin_of(pose: pl.DataFrame) -> tuple[float, float, float]:
@@ -103,16 +78,6 @@ def paper_entry(paper_values: Mapping[str, Any], ref: str | None) -> dict[str, A
         seen.add(entry["same_as"])
         entry = results.get(entry["same_as"])
     return dict(entry) if isinstance(entry, Mapping) else None
-
-
-def gps_static_entry(paper_values: Mapping[str, Any], ref: str | None) -> dict[str, Any] | None:
-    """The report's values for a gps_static session: ``paper_ref: gps_static_on_marker.<i>``
-    names entry ``i`` of the list ``field_tests.gps_static_on_marker``; None otherwise."""
-    name, _, index = (ref or "").partition(".")
-    entries = (paper_values.get("field_tests") or {}).get(name)
-    if isinstance(entries, list) and index.isdigit() and int(index) < len(entries):
-        return dict(entries[int(index)])
-    return None
 
 
 def log_start_s(validation: Mapping[str, Any]) -> float | None:

@@ -15,11 +15,7 @@ from typing import Any
 
 import polars as pl
 
-#: canonical streams, in a fixed order
-STREAMS: tuple[str, ...] = ("acc", "gyr", "mag", "gps", "ori")
-
-#: inertial streams (recorded on the IMU clock; used to fix the log's time base and start)
-IMU_STREAMS: tuple[str, ...] = ("acc", "gyr", "mag", "ori")
+from sightline.layout import IMU_STREAMS, STREAMS  # noqa: F401  (defined with the file layout)
 
 TIME_COLUMNS: dict[str, pl.DataType] = {"line": pl.Int64, "t_raw": pl.Float64, "t_s": pl.Float64}
 

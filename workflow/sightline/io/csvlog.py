@@ -45,23 +45,12 @@ from sightline.io.canonical import (
     rejected_frame,
 )
 from sightline.io.lines import plain_text, scan_lines
+from sightline.layout import stream_files
 
 TIME_UNITS: dict[str, float] = {"t_s": 1.0, "t_ms": 1e-3, "t_us": 1e-6, "t_ns": 1e-9}
 STREAM_FILES = tuple(f"{s}.csv" for s in STREAMS)
 #: every value column of every stream, in stream order
 ALL_VALUES: tuple[str, ...] = tuple(c for s in STREAMS for c in VALUE_COLUMNS[s])
-
-
-def stream_files(folder: str | Path) -> dict[str, Path]:
-    """``{stream: path}`` of the per-stream files present in ``folder``."""
-    folder = Path(folder)
-    out = {}
-    for s in STREAMS:
-        for name in (f"{s}.csv", f"{s}.csv.gz"):
-            if (folder / name).is_file():
-                out[s] = folder / name
-                break
-    return out
 
 
 def _header(lines: pl.LazyFrame) -> tuple[int, list[str]] | None:

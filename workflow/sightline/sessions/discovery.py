@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import copy
 import datetime
+import json
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -64,9 +66,21 @@ class Session:
         return self.folder / self.observer_spec(observer)["log"]
 
 
+#: libyaml's safe loader where PyYAML has it (about 6x faster than the pure-Python one)
+YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+@cache
+def _schema_text(name: str) -> str:
+    return (SCHEMA_DIR / name).read_text(encoding="utf-8")
+
+
 def load_schema(name: str) -> dict[str, Any]:
-    """Load a YAML JSON-schema from ``workflow/schemas``."""
-    return yaml.safe_load((SCHEMA_DIR / name).read_text())
+    """A JSON schema from ``workflow/schemas`` (``*.json``, or ``*.yaml``), a fresh copy."""
+    text = _schema_text(name)
+    if name.endswith(".json"):
+        return json.loads(text)
+    return yaml.load(text, Loader=YAML_LOADER)  # noqa: S506 (a safe loader)
 
 
 def _key_path(error: jsonschema.ValidationError) -> str:
@@ -117,7 +131,7 @@ def read_yaml(path: Path) -> Any:
     except (OSError, UnicodeDecodeError) as exc:
         raise SessionError(f"{path}: cannot be read as UTF-8 text: {exc}") from exc
     try:
-        return _plain(yaml.safe_load(text))
+        return _plain(yaml.load(text, Loader=YAML_LOADER))  # noqa: S506 (a safe loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -283,6 +297,8 @@ def session_config(
     Raises ``ConfigError`` naming the session file and key when the override is invalid.
     """
     override = session.spec.get("params") or {}
+    if not override:  # config.yaml itself (validated when the DAG is built); do not mutate
+        return config  # type: ignore[return-value]
     unknown = sorted(set(override) - set(config))
     if unknown:
         raise ConfigError(

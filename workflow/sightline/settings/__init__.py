@@ -2,7 +2,7 @@
 
 :class:`Config` is the whole file; each section class lives with its family's module here
 (``studies``, ``field``, ``validation``, ``calibration``, ``fusion``). The JSON schema that
-Snakemake validates ``config/config.yaml`` against (``workflow/schemas/config.schema.yaml``) is
+Snakemake validates ``config/config.yaml`` against (``workflow/schemas/config.schema.json``) is
 generated from these classes by :func:`config_schema` (``sightline config-schema --write``), so
 adding a parameter is one field here plus its line in ``config/config.yaml``. This package
 imports nothing heavy: the rule files and the command line may use it at parse time.

@@ -2,7 +2,7 @@
 
 Every tunable of the pipeline is declared once, as a field of a frozen dataclass made with
 :func:`setting` (its default, unit, one-line documentation and value constraints).
-``config/config.yaml`` gives its value (with a comment); ``workflow/schemas/config.schema.yaml``
+``config/config.yaml`` gives its value (with a comment); ``workflow/schemas/config.schema.json``
 is generated from the dataclasses (:func:`json_schema`, ``sightline config-schema``); a test
 checks that the three agree key by key. Code receives a section as its dataclass
 (:meth:`Section.from_mapping`), never as a loose dict.

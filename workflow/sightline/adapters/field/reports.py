@@ -35,11 +35,6 @@ def _paper_values(path: str | Path) -> dict[str, Any]:
     return yaml.safe_load(Path(path).read_text()) or {}
 
 
-def gps_static_paper(session: Any, paper_values_path: str | Path) -> dict[str, Any] | None:
-    """The report's values for a gps_static session (its ``paper_ref``), or None."""
-    return fs.gps_static_entry(_paper_values(paper_values_path), session.spec.get("paper_ref"))
-
-
 def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str]) -> str:
     return pages.provenance_note(stage, provenance_record(stage, params, inputs))
 

@@ -18,11 +18,6 @@ from sightline.studies import zero_error as ze
 from sightline.studies.pages import say
 
 
-def zero_error_groups(scenarios_file: str | Path) -> list[str]:
-    """Ids of the 3-D scenario groups (for the rule's figure outputs)."""
-    return ze.group_ids(ze.load_scenarios(scenarios_file))
-
-
 def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
     """Rule ``zero_error_2d``: Appendix A scenarios -> CSV, HTML, Figure 4-18/4-19 PNGs."""
     with stage_log(log, "zero_error_2d") as logger:
