@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= all
 
-.PHONY: all env run report test lint format dryrun bench clean-outputs regenerate-raw
+.PHONY: all env run run-slurm report test test-slurm lint format dryrun bench clean-outputs regenerate-raw
 
 all: run
 
@@ -30,7 +30,16 @@ dryrun: env
 	$(BIN)/sightline run --cores $(CORES) --dry-run
 
 test: env
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster"
+
+# the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
+# slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)
+test-slurm: env
+	$(BIN)/python -m pytest -p no:xdist -m cluster tests/cluster -v
+
+# the whole pipeline on a SLURM cluster, through profiles/slurm (docs/cluster.md)
+run-slurm: env
+	$(BIN)/sightline run --profile profiles/slurm
 
 lint: env
 	$(BIN)/ruff check workflow tests scripts

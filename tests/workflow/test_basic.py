@@ -15,7 +15,6 @@
 
 from __future__ import annotations
 
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -24,13 +23,12 @@ from pathlib import Path
 import polars as pl
 import pytest
 import yaml
-from support import TEST_DATA, tiny_studies
+from support import TEST_DATA, copy_repo, tiny_studies
 
 from sightline import failures
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 
-COPIED = ("Snakefile", "workflow", "config", "data", "raw")
 MINI_INCLUDES = (
     "common.smk",
     "sessions.smk",
@@ -82,14 +80,10 @@ NOTHING = "Nothing to be done"
 
 @pytest.fixture(scope="module")
 def workdir(tmp_path_factory, repo_root: Path) -> Path:
-    dst = tmp_path_factory.mktemp("workflow")
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
-    for name in COPIED:
-        src = repo_root / name
-        if src.is_dir():
-            shutil.copytree(src, dst / name, ignore=ignore)
-        elif src.is_file():
-            shutil.copy2(src, dst / name)
+    # the repository without sessions, with its workflow profile (jobs in threads of one
+    # process: without it every job pays a new interpreter and a parse of the workflow)
+    dst = tmp_path_factory.mktemp("workflow") / "repo"
+    copy_repo(dst, [])
     (dst / "raw").mkdir(exist_ok=True)
     # the same Snakefile, but including only the rule files this test exercises
     lines = (dst / "Snakefile").read_text().splitlines(keepends=True)
