@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import shutil
 from pathlib import Path
 
@@ -15,16 +16,37 @@ TEST_DATA = REPO_ROOT / "tests" / "data"
 
 
 def copy_repo(work: Path, sessions: list[str]) -> None:
-    """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions."""
+    """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions.
+
+    The package's ``__pycache__`` folders are copied too, modification times kept: they hold
+    the compiled numba kernels (``*.nbi``, ``*.nbc``), which numba loads in the copy as long as
+    the source file's size and time stamp match, so a copy that runs its own package (a code-edit
+    test) does not compile every kernel again. A kernel whose source differs is recompiled.
+    """
     work.mkdir(parents=True)
     for item in ("Snakefile", "config", "profiles", "workflow", "data"):
         src = REPO_ROOT / item
         if src.is_dir():
-            shutil.copytree(src, work / item, ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.copytree(src, work / item)
         else:
             shutil.copy2(src, work / item)
     for s in sessions:
         shutil.copytree(REPO_ROOT / "raw" / s, work / "raw" / s)
+
+
+def planned_jobs(output: str) -> list[tuple[str, str]]:
+    """(rule, wildcards text) of every job a Snakemake (dry-)run log announces, in order.
+
+    A dry run shows the jobs of a group (the stages of one session share one) indented under a
+    ``Group job`` heading; a local run announces each job on its own (groups are inactive).
+    """
+    jobs = []
+    for block in re.split(r"\n(?=[ \t]*(?:local)?rule \w+:)", output):
+        m = re.match(r"[ \t]*(?:local)?rule (\w+):", block)
+        if m:
+            w = re.search(r"wildcards: (.*)", block)
+            jobs.append((m.group(1), w.group(1) if w else ""))
+    return jobs
 
 
 def tiny_studies() -> dict:

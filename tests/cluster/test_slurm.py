@@ -33,7 +33,7 @@ pytestmark = pytest.mark.cluster
 
 FIELD = ["wachusett_90_tripod", "wachusett_90_user"]
 CALIBRATION = ["mag_sweep_clean", "gyro_stationary"]
-LOCAL_RULES = {"all", "index"}
+LOCAL_RULES = {"all", "index", "check_session"}
 #: columns measured rather than computed (they differ between any two runs)
 MEASURED = {"samples_per_s"}
 TIMEOUT_S = 3600
@@ -140,7 +140,7 @@ def test_each_session_ran_as_one_grouped_job(runs):
         assert len(jobs) == 1, (session, jobs)
         group_log = next((clone / ".snakemake" / "slurm_logs").glob(f"group_session_{session}_*"))
         text = "\n".join(p.read_text() for p in group_log.glob("*.log"))
-        stages = {"check_session", "ingest", "validate"}
+        stages = {"ingest", "validate"}
         stages |= {"calibrate", "fuse", "pose", "pair", "intersect", "field_metrics"} if (
             session in FIELD) else set()  # fmt: skip
         ran = set(re.findall(r"^localrule (\w+):", text, re.M))

@@ -18,7 +18,7 @@ from pathlib import Path
 import polars as pl
 import pytest
 import yaml
-from support import REPO_ROOT
+from support import REPO_ROOT, planned_jobs
 from support import copy_repo as _copy_repo
 
 REPO = REPO_ROOT
@@ -60,14 +60,7 @@ def _planned(work: Path, *targets: str) -> Counter:
 
 def _planned_jobs(work: Path, *targets: str) -> list[tuple[str, str]]:
     """(rule, wildcards text) of every planned job of a dry run."""
-    out = _smk(work, "--dry-run", *targets)
-    jobs = []
-    for block in re.split(r"\n(?=(?:local)?rule \w+:)", out):
-        m = re.match(r"(?:local)?rule (\w+):", block)
-        if m:
-            w = re.search(r"wildcards: (.*)", block)
-            jobs.append((m.group(1), w.group(1) if w else ""))
-    return jobs
+    return planned_jobs(_smk(work, "--dry-run", *targets))
 
 
 def _fusion_key(config: dict) -> tuple[list[str], float]:

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -20,7 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
-from support import REPO_ROOT, TEST_DATA, copy_repo
+from support import REPO_ROOT, TEST_DATA, copy_repo, planned_jobs
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
 
@@ -73,7 +72,7 @@ def _planned(work: Path, *targets: str) -> set[str]:
     proc = _run(work, "--dry-run", *targets)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-3000:]
-    return set(re.findall(r"^(?:local)?rule (\w+):", out, flags=re.M))
+    return {rule for rule, _ in planned_jobs(out)}
 
 
 def test_code_edits_rerun_exactly_the_stages_that_run_them(tmp_path):

@@ -19,7 +19,7 @@ rule broad_benchmark:
         f"{INTER}/logs/benchmarks/broad.log",
     threads: 1
     resources:
-        mem_mb=3000,
+        mem_mb=1500,
         runtime=60,
     params:
         benchmarks=config["benchmarks"],

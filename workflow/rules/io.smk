@@ -9,8 +9,6 @@ STREAM_OUT = {s: f"{OBS}/streams/{s}.parquet" for s in STREAMS_ALL}
 
 rule ingest:
     input:
-        # the session's check (ancient: only an edge, so that one session is one cluster job)
-        session=ancient(f"{INTER}/{{session}}/session.json"),
         log=lambda w: str(SESSIONS[w.session].log_path(w.observer)),
         # the files of a per-stream CSV folder, so that editing one re-runs ingest
         files=lambda w: dag.log_inputs(SESSIONS[w.session].log_path(w.observer)),

@@ -5,10 +5,12 @@
 INDEX_HTML = f"{REPORTS}/index.html"
 
 
-# cheap rules that read every other result: on a cluster they run on the submitting host
+# cheap rules (they read every other result, or only what planning found): on a cluster they
+# run on the submitting host
 localrules:
     all,
     index,
+    check_session,
 
 
 rule paper_comparison:

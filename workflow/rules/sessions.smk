@@ -1,5 +1,7 @@
 # Sessions family: every raw/<s>/session.yaml is checked. An invalid session.yaml fails
 # `check_session` (target intermediate/<s>/session.json) alone, with the file and key named.
+# It only writes what planning found (or its failure): on a cluster it runs on the submitting
+# host (localrules in report.smk), outside the session's group job.
 
 
 rule check_session:
@@ -9,8 +11,6 @@ rule check_session:
         f"{INTER}/{{session}}/session.json",
     log:
         f"{INTER}/{{session}}/logs/check_session.log",
-    group:
-        SESSION_GROUP
     threads: 1
     resources:
         mem_mb=300,

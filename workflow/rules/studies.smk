@@ -30,7 +30,7 @@ rule mc2d_static:
         f"{INTER}/logs/studies/mc2d_static.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["mc2d_static"],
@@ -54,7 +54,7 @@ rule mc2d_distance:
         f"{INTER}/logs/studies/mc2d_distance.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["mc2d_distance"],
@@ -82,7 +82,7 @@ rule angle_sweep_2d:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["angle_sweep_2d"],
@@ -103,7 +103,7 @@ rule mc3d_static:
         f"{INTER}/logs/studies/mc3d_static.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["mc3d_static"],
@@ -122,7 +122,7 @@ rule mc3d_noise_sweep:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["mc3d_noise_sweep"],
@@ -146,7 +146,7 @@ rule mc3d_moving:
         f"{INTER}/logs/studies/mc3d_moving.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["mc3d_moving"],
@@ -175,7 +175,7 @@ rule covariance_mapping:
         f"{INTER}/logs/studies/covariance_mapping.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["covariance_mapping"],
@@ -194,7 +194,7 @@ rule efficiency:
         f"{INTER}/logs/studies/efficiency.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["efficiency"],
