@@ -14,7 +14,7 @@ rule broad_benchmark:
     input:
         trials=BROAD_TRIALS,
     output:
-        csv=f"{BENCH_REPORTS}/broad.csv",
+        **with_record(csv=f"{BENCH_REPORTS}/broad.csv"),
         html=f"{BENCH_REPORTS}/broad.html",
         png=f"{BENCH_REPORTS}/broad.png",
     log:

@@ -16,10 +16,13 @@ rule calibrate_magnetometer:
         mag=f"{INTER}/{{session}}/main/validated/mag.parquet",
         validation=f"{INTER}/{{session}}/main/validation.json",
     output:
-        json=f"{INTER}/{{session}}/main/mag_calibration.json",
-        csv=reported(
-            f"{CAL_REPORTS}/{{session}}/magnetometer.csv", "calibration_magnetometer"
+        **with_record(
+            csv=reported(
+                f"{CAL_REPORTS}/{{session}}/magnetometer.csv",
+                "calibration_magnetometer",
+            )
         ),
+        json=f"{INTER}/{{session}}/main/mag_calibration.json",
         html=f"{CAL_REPORTS}/{{session}}/magnetometer.html",
         png=reported(
             f"{CAL_REPORTS}/{{session}}/magnetometer_points.png",
@@ -42,10 +45,12 @@ rule calibrate_gyroscope:
         acc=f"{INTER}/{{session}}/main/validated/acc.parquet",
         validation=f"{INTER}/{{session}}/main/validation.json",
     output:
-        json=f"{INTER}/{{session}}/main/gyro_bias.json",
-        csv=reported(
-            f"{CAL_REPORTS}/{{session}}/gyroscope.csv", "calibration_gyroscope"
+        **with_record(
+            csv=reported(
+                f"{CAL_REPORTS}/{{session}}/gyroscope.csv", "calibration_gyroscope"
+            )
         ),
+        json=f"{INTER}/{{session}}/main/gyro_bias.json",
         html=f"{CAL_REPORTS}/{{session}}/gyroscope.html",
         png=reported(
             f"{CAL_REPORTS}/{{session}}/gyroscope_drift.png", "calibration_gyroscope"

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from sightline.adapters.runner import code_param as code_of
 from sightline.adapters.runner import run_stage
+from sightline.records import register_sessions, sidecar_path, tag_config, tagged
 from sightline.sessions.discovery import discover_sessions, load_schema, session_config
 
 RAW = config["paths"]["raw_dir"]
@@ -15,6 +16,11 @@ CONFIG_SCHEMA = load_schema("config.schema.yaml")
 SESSIONS = discover_sessions(
     RAW, config, CONFIG_SCHEMA
 )  # bad params: that session fails alone
+# Provenance (sightline.records): config sections passed as params know which section they
+# are, and each session's jobs record its session.yaml, so that `sightline audit` can compare
+# a record with today's config and session files.
+tag_config(config)
+register_sessions(SESSIONS)
 
 # Each stage family appends the final targets it contributes; the default target and the
 # index page collect them. Entries are strings or callables returning lists of strings.
@@ -46,7 +52,19 @@ def simulated_sessions():
 
 def session_params(session, section):
     """Config section `section` as seen by `session` (config.yaml + session `params:`)."""
-    return session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+    view = session_config(config, SESSIONS[session], CONFIG_SCHEMA)[section]
+    return tagged(view, section, session)
+
+
+def with_record(**outputs):
+    """Named outputs, each with its provenance sidecar `<name>_record` (`<path>.provenance.json`):
+    the record of a file whose format has no place for one (CSV), written by the same job.
+    """
+    out = {}
+    for name, path in outputs.items():
+        out[name] = path
+        out[f"{name}_record"] = str(sidecar_path(path))
+    return out
 
 
 def report_failed_sessions():

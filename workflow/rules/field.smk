@@ -101,12 +101,14 @@ rule field_metrics:
         ),
         paper_values=PAPER_VALUES,
     output:
-        metrics_csv=reported(
-            f"{FIELD_REPORTS}/{{session}}/metrics.csv", "field_session"
+        **with_record(
+            metrics_csv=reported(
+                f"{FIELD_REPORTS}/{{session}}/metrics.csv", "field_session"
+            )
         ),
+        **with_record(observers_csv=f"{FIELD_REPORTS}/{{session}}/observers.csv"),
+        **with_record(comparison_csv=f"{FIELD_REPORTS}/{{session}}/comparison.csv"),
         metrics_html=f"{FIELD_REPORTS}/{{session}}/metrics.html",
-        observers_csv=f"{FIELD_REPORTS}/{{session}}/observers.csv",
-        comparison_csv=f"{FIELD_REPORTS}/{{session}}/comparison.csv",
         figure=reported(
             f"{FIELD_REPORTS}/{{session}}/intersections.png", "field_session"
         ),
@@ -137,7 +139,7 @@ rule field_summary:
         others=[path for _, path in OTHER_RESULTS],
         paper_values=PAPER_VALUES,
     output:
-        csv=reported(f"{FIELD_REPORTS}/summary.csv", "field_summary"),
+        **with_record(csv=reported(f"{FIELD_REPORTS}/summary.csv", "field_summary")),
         html=f"{FIELD_REPORTS}/summary.html",
         overview=reported(f"{FIELD_REPORTS}/overview.png", "field_summary"),
     log:
@@ -157,7 +159,11 @@ rule gps_static:
     input:
         gps=f"{INTER}/{{session}}/main/validated/gps.parquet",
     output:
-        csv=reported(f"{REPORTS}/gps_static/{{session}}/gps_static.csv", "gps_static"),
+        **with_record(
+            csv=reported(
+                f"{REPORTS}/gps_static/{{session}}/gps_static.csv", "gps_static"
+            )
+        ),
         html=f"{REPORTS}/gps_static/{{session}}/gps_static.html",
         figure=reported(
             f"{REPORTS}/gps_static/{{session}}/gps_static.png", "gps_static"

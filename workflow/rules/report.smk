@@ -23,14 +23,16 @@ rule paper_comparison:
         zero_error_3d=f"{REPORTS}/validation/zero_error_3d.csv",
         field_summary=f"{REPORTS}/field_tests/summary.csv",
     output:
-        csv=reported(f"{REPORTS}/paper_comparison.csv", "paper_comparison"),
+        **with_record(
+            csv=reported(f"{REPORTS}/paper_comparison.csv", "paper_comparison")
+        ),
         html=reported(f"{REPORTS}/paper_comparison.html", "paper_comparison"),
         parquet=f"{STUDY_DATA}/paper_comparison.parquet",
     log:
         f"{INTER}/logs/studies/paper_comparison.log",
     params:
         comparison=config["studies"]["paper_comparison"],
-        zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
+        zero_error=config["zero_error"],
         efficiency=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.report:run_paper_comparison"),
     run:

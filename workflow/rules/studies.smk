@@ -16,7 +16,7 @@ STUDY_FIGS = study_outputs(REPORTS, config["studies"])
 
 rule mc2d_static:
     output:
-        csv=f"{SIM}/mc2d_static.csv",
+        **with_record(csv=f"{SIM}/mc2d_static.csv"),
         html=f"{SIM}/mc2d_static.html",
         parquet=f"{STUDY_DATA}/mc2d_static.parquet",
         cloud=reported(f"{SIM}/mc2d_static_cloud.png", "mc2d_static"),
@@ -40,8 +40,8 @@ rule mc2d_static:
 
 rule mc2d_distance:
     output:
-        csv=f"{SIM}/mc2d_distance.csv",
-        bias_csv=f"{SIM}/mc2d_distance_bias.csv",
+        **with_record(csv=f"{SIM}/mc2d_distance.csv"),
+        **with_record(bias_csv=f"{SIM}/mc2d_distance_bias.csv"),
         html=f"{SIM}/mc2d_distance.html",
         parquet=f"{STUDY_DATA}/mc2d_distance.parquet",
         bias_parquet=f"{STUDY_DATA}/mc2d_distance_bias.parquet",
@@ -60,7 +60,7 @@ rule mc2d_distance:
 
 rule angle_sweep_2d:
     output:
-        csv=f"{SIM}/angle_sweep_2d.csv",
+        **with_record(csv=f"{SIM}/angle_sweep_2d.csv"),
         html=f"{SIM}/angle_sweep_2d.html",
         parquet=f"{STUDY_DATA}/angle_sweep_2d.parquet",
         fig_both=reported(f"{SIM}/angle_sweep_2d_both.png", "angle_sweep_2d"),
@@ -86,7 +86,7 @@ rule mc3d_static:
     input:
         paper=config["paths"]["paper_values"],
     output:
-        csv=f"{SIM}/mc3d_static.csv",
+        **with_record(csv=f"{SIM}/mc3d_static.csv"),
         html=f"{SIM}/mc3d_static.html",
         parquet=f"{STUDY_DATA}/mc3d_static.parquet",
         figs=reported(STUDY_FIGS["mc3d_static"], "mc3d_static"),
@@ -101,7 +101,7 @@ rule mc3d_static:
 
 rule mc3d_noise_sweep:
     output:
-        csv=f"{SIM}/mc3d_noise_sweep.csv",
+        **with_record(csv=f"{SIM}/mc3d_noise_sweep.csv"),
         html=f"{SIM}/mc3d_noise_sweep.html",
         parquet=f"{STUDY_DATA}/mc3d_noise_sweep.parquet",
         figs=reported(STUDY_FIGS["mc3d_noise_sweep"], "mc3d_noise_sweep"),
@@ -116,7 +116,7 @@ rule mc3d_noise_sweep:
 
 rule mc3d_moving:
     output:
-        csv=f"{SIM}/mc3d_moving.csv",
+        **with_record(csv=f"{SIM}/mc3d_moving.csv"),
         html=f"{SIM}/mc3d_moving.html",
         parquet=f"{STUDY_DATA}/mc3d_moving.parquet",
         fig_both=reported(f"{SIM}/mc3d_moving_both.png", "mc3d_moving"),
@@ -140,8 +140,8 @@ rule covariance_mapping:
         static3d=f"{STUDY_DATA}/mc3d_static.parquet",
         moving=f"{STUDY_DATA}/mc3d_moving.parquet",
     output:
-        csv=f"{SIM}/covariance_mapping.csv",
-        csv_3d=f"{SIM}/covariance_mapping_3d.csv",
+        **with_record(csv=f"{SIM}/covariance_mapping.csv"),
+        **with_record(csv_3d=f"{SIM}/covariance_mapping_3d.csv"),
         html=f"{SIM}/covariance_mapping.html",
         parquet=f"{STUDY_DATA}/covariance_mapping.parquet",
         parquet_3d=f"{STUDY_DATA}/covariance_mapping_3d.parquet",
@@ -161,7 +161,7 @@ rule covariance_mapping:
 
 rule efficiency:
     output:
-        csv=f"{SIM}/efficiency.csv",
+        **with_record(csv=f"{SIM}/efficiency.csv"),
         html=f"{SIM}/efficiency.html",
         parquet=f"{STUDY_DATA}/efficiency.parquet",
         fig=reported(f"{SIM}/efficiency.png", "efficiency"),
@@ -178,7 +178,7 @@ rule zero_error_2d:
     input:
         scenarios=config["zero_error"]["scenarios_file"],
     output:
-        csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv",
+        **with_record(csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv"),
         html=f"{ZERO_ERROR_DIR}/zero_error_2d.html",
         figure=reported(f"{ZERO_ERROR_DIR}/zero_error_2d.png", "zero_error_2d"),
         errors_figure=reported(
@@ -197,7 +197,7 @@ rule zero_error_3d:
     input:
         scenarios=config["zero_error"]["scenarios_file"],
     output:
-        csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv",
+        **with_record(csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv"),
         html=f"{ZERO_ERROR_DIR}/zero_error_3d.html",
         figures=reported(
             expand(

@@ -14,10 +14,10 @@ rule validate:
         log=lambda w: str(SESSIONS[w.session].log_path(w.observer)),
     output:
         **VALID_OUT,
+        **with_record(csv=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.csv"),
         rejected=f"{OBS}/rejected.parquet",
         report=f"{OBS}/validation.json",
         html=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.html",
-        csv=f"{SESSION_REPORTS}/{{session}}/validation_{{observer}}.csv",
     log:
         f"{OBS}/logs/validate.log",
     params:

@@ -1,51 +1,37 @@
 """Provenance of stage artifacts: parameters, input checksums, package version and code.
 
 Every artifact the pipeline writes records what produced it, from what, with which
-parameters. Parquet artifacts carry it in the file's key/value metadata under the key
+parameters (:mod:`sightline.records`: the record of the running job and where each format
+keeps it). Parquet artifacts carry it in the file's key/value metadata under the key
 ``sightline``; JSON artifacts carry it under a top-level ``provenance`` key. Nothing
 time-dependent is recorded, so the same inputs and parameters give byte-identical files.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
-import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
-
-import polars as pl
-import pyarrow.parquet as pq
+from typing import TYPE_CHECKING, Any
 
 from sightline import __version__
 from sightline.codehash import CURRENT_CODE
+from sightline.records import (
+    PARQUET_KEY,
+    current_record,
+    in_job,
+    json_with_record,
+    jsonable,
+    parquet_with_record,
+    read_record,
+    relative,
+    sha256_file,
+)
 
-METADATA_KEY = b"sightline"
+if TYPE_CHECKING:
+    import polars as pl
 
-
-def sha256_file(path: str | Path, chunk_bytes: int = 1 << 20) -> str:
-    """Return the hex SHA-256 of a file, read in chunks (constant memory)."""
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        while chunk := fh.read(chunk_bytes):
-            h.update(chunk)
-    return h.hexdigest()
-
-
-def _jsonable(value: Any) -> Any:
-    """Convert numpy scalars/arrays, paths and tuples into plain JSON values."""
-    if isinstance(value, Mapping):
-        return {str(k): _jsonable(v) for k, v in sorted(value.items(), key=lambda kv: str(kv[0]))}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, Path):
-        return str(value)
-    if hasattr(value, "tolist"):
-        return _jsonable(value.tolist())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+METADATA_KEY = PARQUET_KEY
+__all__ = ["provenance_record", "read_provenance", "sha256_file", "write_json", "write_parquet"]
 
 
 def provenance_record(
@@ -60,24 +46,29 @@ def provenance_record(
     stage : str
         Name of the rule / stage that produced the artifact.
     params : mapping, optional
-        The parameters the stage used (exactly those passed through ``params:``).
+        The parameters the stage used.
     inputs : iterable of path
         Input files; each is recorded with its SHA-256.
 
     Returns
     -------
     dict
-        ``{"stage", "package", "version", "code": {module path: sha256}, "params",
-        "inputs": {path: sha256}}``; ``code`` lists the package modules the stage runs
-        (:mod:`sightline.codehash`).
+        Inside a job (:func:`sightline.records.job_context`, opened by the adapter runner) the
+        job's record (:mod:`sightline.records`: the rule's stage, params, inputs, outputs,
+        code), with ``params`` given here kept as ``details``. Outside a job (an adapter
+        called directly) ``{"stage", "package", "version", "code": {module path: sha256},
+        "params", "inputs": {path: sha256}}`` from the arguments.
     """
+    job = current_record(dict(params or {}))
+    if job is not None:
+        return job
     return {
         "stage": stage,
         "package": "sightline",
         "version": __version__,
         "code": dict(CURRENT_CODE.get()),
-        "params": _jsonable(dict(params or {})),
-        "inputs": {str(p): sha256_file(p) for p in sorted(str(p) for p in inputs)},
+        "params": jsonable(dict(params or {})),
+        "inputs": {relative(p): sha256_file(p) for p in sorted(str(p) for p in inputs)},
     }
 
 
@@ -91,28 +82,24 @@ def write_parquet(
     """Write ``df`` to Parquet with its provenance in the file metadata.
 
     The file is written with fixed settings (zstd, no statistics timestamps) so that the same
-    frame and provenance give the same bytes.
+    frame and provenance give the same bytes; in a job the record's ``content`` is the digest
+    of the data pages.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    table = df.to_arrow()
     record = provenance_record(stage, params, inputs)
-    meta = dict(table.schema.metadata or {})
-    meta[METADATA_KEY] = json.dumps(record, sort_keys=True).encode()
-    table = table.replace_schema_metadata(meta)
-    pq.write_table(table, path, compression="zstd", write_statistics=True)
+    parquet_with_record(
+        df.to_arrow(), path, record, in_job(), compression="zstd", write_statistics=True
+    )
     return path
 
 
 def read_provenance(path: str | Path) -> dict[str, Any]:
-    """Return the provenance record stored in a Parquet or JSON artifact."""
-    path = Path(path)
-    if path.suffix == ".json":
-        return json.loads(path.read_text())["provenance"]
-    meta = pq.read_schema(path).metadata or {}
-    if METADATA_KEY not in meta:
-        raise KeyError(f"{path}: no sightline provenance in the Parquet metadata")
-    return json.loads(meta[METADATA_KEY])
+    """Return the provenance record stored in an artifact (any format, or its sidecar)."""
+    record = read_record(path)
+    if record is None:
+        raise KeyError(f"{path}: no sightline provenance record")
+    return record
 
 
 def write_json(
@@ -125,6 +112,6 @@ def write_json(
     """Write a JSON artifact with a ``provenance`` key (sorted keys, stable bytes)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    body = {**_jsonable(dict(payload)), "provenance": provenance_record(stage, params, inputs)}
-    path.write_text(json.dumps(body, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    record = provenance_record(stage, params, inputs)
+    path.write_text(json_with_record(jsonable(dict(payload)), record, content=in_job()))
     return path

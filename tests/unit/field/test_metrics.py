@@ -29,6 +29,7 @@ from sightline.geodesy import (
     surveyed_position_enu,
 )
 from sightline.provenance import read_provenance
+from sightline.records import relative
 from sightline.settings.field import Metrics
 
 TARGET = (42.4890544777778, -71.8867415611111, 611.0)
@@ -376,7 +377,9 @@ def test_adapters_chain_pose_to_summary(tmp_path, repo_root):
     assert (
         prov["stage"] == "pose" and prov["params"]["interpolation"] == cfg["pose"]["interpolation"]
     )
-    assert set(prov["inputs"]) == {str(inter / "A/orientation.parquet"), *gps_files}
+    # recorded relative to the working directory (sightline.records.relative)
+    expected = {str(inter / "A/orientation.parquet"), *gps_files}
+    assert set(prov["inputs"]) == {relative(p) for p in expected}
     # the typed sections record the same plain mapping the rule passed
     assert prov["params"] == {**cfg["pose"], "origin": prov["params"]["origin"]}
     recorded = read_provenance(isect_out.intersections)["params"]

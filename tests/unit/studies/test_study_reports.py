@@ -260,7 +260,7 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
         parquet=str(data / "pc.parquet"),
     )
     report_adapter.run_paper_comparison(
-        inputs, oc, Params(comparison=TOL, zero_error_2d_tolerance_m=1e-9), log
+        inputs, oc, Params(comparison=TOL, zero_error={"max_error_2d_m": 1e-9}), log
     )
     pc = pl.read_csv(oc.csv)
     assert list(pc.columns[:9]) == [

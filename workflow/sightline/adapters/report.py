@@ -12,6 +12,7 @@ import yaml
 from sightline import failures
 from sightline.adapters.common import param, stage_log
 from sightline.provenance import write_parquet
+from sightline.records import stamp
 from sightline.report.index import write_index
 from sightline.report.prose import prose
 from sightline.report.tables import gt_table, read_csv, write_csv, write_html_page
@@ -36,6 +37,7 @@ def run_index(input, output, params, log) -> None:
             list(params.simulated_sessions or []),
             answer=_summary_rows(summary),
         )
+        stamp(path)
         logger.info("wrote %s listing the reports under %s", path, reports_dir)
 
 
@@ -75,7 +77,9 @@ def run_paper_comparison(input, output, params, log) -> None:  # noqa: A002
         frames: dict[str, pl.DataFrame | None] = {n: pl.read_parquet(input[n]) for n in names}
         for n in ("zero_error_2d", "zero_error_3d", "field_summary"):
             frames[n] = _read_optional_csv(input.get(n), logger)
-        df = build_comparison(frames, paper, tolerances, float(params.zero_error_2d_tolerance_m))
+        df = build_comparison(
+            frames, paper, tolerances, float(param(params, "zero_error")["max_error_2d_m"])
+        )
         present = [f for f in [str(p) for p in input] if Path(f).exists()]
         write_parquet(df, output.parquet, "paper_comparison", {"tolerances": tol}, present)
         write_csv(df, output.csv)

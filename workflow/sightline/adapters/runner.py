@@ -2,12 +2,13 @@
 
 Every rule's ``run:`` block is one call of :func:`run_stage`; the rule's param ``code``
 (:func:`code_param`) names the adapter function and fingerprints the package modules it runs.
-The adapter module is imported only when the job runs; the fingerprint becomes the ``code``
-key of every artifact's provenance (and, being a param, reruns the job when the code
-changes). For the stages of one session a failure is data: an input that is a failure
-record, or an exception in the adapter, makes every output of the job a failure record
-(:mod:`sightline.failures`) and the job succeeds, so the other sessions, the summary and the
-index are still built in the same run.
+The adapter module is imported only when the job runs; the job runs in a job context
+(:data:`sightline.records.CURRENT_JOB`), so every file it writes carries the job's record
+(stage, the rule's params, inputs with SHA-256, outputs, the fingerprint as ``code``; being a
+param, the fingerprint also reruns the job when the code changes). For the stages of one
+session a failure is data: an input that is a failure record, or an exception in the adapter,
+makes every output of the job a failure record (:mod:`sightline.failures`) and the job
+succeeds, so the other sessions, the summary and the index are still built in the same run.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from typing import Any
 
 from sightline import failures
 from sightline.codehash import CURRENT_CODE
+from sightline.records import CURRENT_JOB, files_of, is_sidecar, make_job, stamp
 
 
 def adapter(target: str) -> Callable[..., Any]:
@@ -30,14 +32,7 @@ def adapter(target: str) -> Callable[..., Any]:
     return getattr(importlib.import_module(module), name)
 
 
-def _files(named: Any) -> list[str]:
-    out: list[str] = []
-    for item in list(named or []):
-        if isinstance(item, str | Path):
-            out.append(str(item))
-        else:
-            out.extend(str(p) for p in item)
-    return out
+_files = files_of
 
 
 def _log(log: Sequence[str], stage: str, level: int, message: str) -> None:
@@ -60,13 +55,17 @@ def record_failure(
     failure: dict[str, Any],
     inputs: list[str],
 ) -> None:
-    """Write ``failure`` as every output file of the job (removing any partial result)."""
+    """Write ``failure`` as every output file of the job (removing any partial result), each
+    with the job's record (a sidecar is written with the file it describes)."""
     prov = _provenance(stage, inputs)
     for path in _files(output):
+        if is_sidecar(path):
+            continue
         p = Path(path)
         if p.is_file():
             p.unlink()
         failures.write(p, failure, prov)
+        stamp(p)
 
 
 def code_param(target: str) -> dict[str, Any]:
@@ -123,6 +122,8 @@ def run_stage(
     session = getattr(wildcards, "session", None) if wildcards is not None else None
     inputs = _files(input)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
+    # every file the job writes carries its record (sightline.records)
+    job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
     try:
         if session is not None:
             upstream = failures.first_failure(inputs)
@@ -150,6 +151,7 @@ def run_stage(
             record_failure(stage, output, failure, inputs)
     finally:
         CURRENT_CODE.reset(token)
+        CURRENT_JOB.reset(job)
 
 
 def _user_errors() -> tuple[type[Exception], ...]:

@@ -12,6 +12,8 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from sightline.records import stamp
+
 FIGURE_KEYWORDS = ("layout", "dpi", "facecolor")
 
 
@@ -30,8 +32,9 @@ def new_figure(
 
 
 def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
-    """Save a PNG with fixed metadata (byte-identical for identical figures)."""
+    """Save a PNG with fixed metadata (byte-identical for identical figures); in a job, with
+    the job's provenance record in a text chunk (:func:`sightline.records.stamp`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi, metadata={"Software": None}, bbox_inches="tight")
-    return path
+    return stamp(path)

@@ -19,6 +19,7 @@ from pathlib import Path, PurePosixPath
 from urllib.parse import quote
 
 from sightline import __version__
+from sightline.records import is_sidecar
 
 GROUP_ORDER = (
     "validation",
@@ -119,7 +120,8 @@ def collect_reports(
     -------
     dict
         ``{group: [Entry, ...]}`` with groups in display order and entries sorted by label.
-        Hidden files and folders (``.name``) are skipped.
+        Hidden files and folders (``.name``) and provenance sidecars
+        (``*.provenance.json``, :mod:`sightline.records`) are skipped.
     """
     root = Path(reports_dir)
     skip = {Path(p).resolve() for p in exclude}
@@ -129,8 +131,8 @@ def collect_reports(
             rel = PurePosixPath(path.relative_to(root).as_posix())
             if not path.is_file() or path.resolve() in skip:
                 continue
-            if any(part.startswith(".") for part in rel.parts):
-                continue
+            if any(part.startswith(".") for part in rel.parts) or is_sidecar(rel):
+                continue  # hidden, or the provenance record of another file
             group = _group_of(rel)
             folder = str(rel.parent) if str(rel.parent) != "." else ""
             key = (group, folder, rel.stem)

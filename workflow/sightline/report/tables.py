@@ -17,6 +17,7 @@ from urllib.parse import quote
 import polars as pl
 from great_tables import GT
 
+from sightline.records import stamp
 from sightline.report.safe import csv_safe_frame, csv_unguard_frame, escape_text
 
 PAGE = """<!DOCTYPE html>
@@ -34,12 +35,13 @@ def write_csv(df: pl.DataFrame, path: str | Path, float_precision: int | None = 
 
     Text cells that a spreadsheet would run as a formula (``=``, ``+``, ``-``, ``@`` first)
     get a leading ``'`` (:func:`sightline.report.safe.csv_safe_cell`); numbers are unchanged.
-    Read it back with :func:`read_csv`.
+    Read it back with :func:`read_csv`. In a job, the job's provenance record is written
+    beside it (``<path>.provenance.json``, :func:`sightline.records.stamp`).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     csv_safe_frame(df).write_csv(path, float_precision=float_precision)
-    return path
+    return stamp(path)
 
 
 def read_csv(path: str | Path, **kwargs: Any) -> pl.DataFrame:
@@ -86,7 +88,8 @@ def write_html_page(
 
     The title and every note are text, escaped, unless they are
     :class:`~sightline.report.safe.Html` (prose filled by ``prose_html``); image paths are
-    URL-quoted.
+    URL-quoted. In a job, the job's provenance record is embedded in a ``<meta>`` element
+    (:func:`sightline.records.stamp`).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -100,7 +103,7 @@ def write_html_page(
         for src in images
     ]
     path.write_text(PAGE.format(title=title, body="\n".join(parts)))
-    return path
+    return stamp(path)
 
 
 def write_table(

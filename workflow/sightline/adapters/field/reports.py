@@ -26,6 +26,7 @@ from sightline.field import scene as sc
 from sightline.field import session as fs
 from sightline.field import tables as tb
 from sightline.provenance import provenance_record
+from sightline.records import stamp
 from sightline.report.tables import read_csv, write_csv, write_html_page
 from sightline.settings.field import Intersection, Metrics
 
@@ -76,6 +77,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
             wildcards.session, metrics, obs, jset, fs.target_of(sess.get("target"))
         )
         Path(output.geojson).write_text(json.dumps(geo, indent=1, allow_nan=False) + "\n")
+        stamp(output.geojson)  # the record as the member "provenance"
 
         origin, ref, truth = sc.scene_frame(poses, sess.get("target"))
         obs_xy = sc.observer_clouds(gps, jset.split("+"), origin, ref, sess.get("window_s"))
