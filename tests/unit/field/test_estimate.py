@@ -60,6 +60,42 @@ def test_bias_jacobian_matches_the_analytic_2d_jacobian():
     np.testing.assert_allclose(jac3, ana, rtol=1e-5, atol=1e-6)
 
 
+def test_epoch_jacobian_per_epoch_matches_the_analytic_2d_jacobian():
+    """One "epoch" per geometry (a plan's placements): each row is that geometry's Jacobian."""
+    geoms = [
+        ([[0.0, -30.0], [30.0, 0.0]], [0.0, 270.0]),
+        ([[0.0, -80.0], [50.0, 50.0]], [0.0, 225.0]),
+    ]
+    p = np.zeros((2, 2, 3))
+    p[:, :, :2] = [g[0] for g in geoms]
+    az = np.array([g[1] for g in geoms])
+    ones = np.ones((2, 2))
+    jac = est.epoch_jacobian(LineSet(p, az, 0 * ones, np.ones((2, 2, 3)), ones, ones), "2d")
+    for i, (pe, a) in enumerate(geoms):
+        ana = unc.intersection_2d_jacobian(np.array(pe[0]), a[0], np.array(pe[1]), a[1])
+        np.testing.assert_allclose(jac[i], ana, rtol=1e-5, atol=1e-6)
+
+
+def test_mean_ellipse_batched_equals_one_at_a_time():
+    rng = np.random.default_rng(7)
+    jac = rng.normal(0, 30.0, (5, 2, 6))
+    x = rng.normal(0, 0.3, (5, 2, 2))
+    scatter = x @ np.swapaxes(x, -1, -2)
+    batches = np.array([5, 10, 20, 5, 2])
+    pos, head = rng.uniform(1, 4, (5, 2)), rng.uniform(0.5, 3, (5, 2))
+    many = est.mean_ellipse(jac, scatter, batches, pos, head)
+    for i in range(5):
+        one = est.mean_ellipse(jac[i], scatter[i], batches[i], pos[i], head[i])
+        np.testing.assert_allclose(many["cov"][i], one["cov"])
+        for key in ("a_m", "b_m", "azimuth_deg", "dof"):
+            np.testing.assert_equal(np.asarray(many[key][i]), np.asarray(one[key]))
+    assert np.isnan(many["a_m"][4])  # 2 batches: no honest region
+    # priors given once (K,) apply to every placement
+    same = est.mean_ellipse(jac, scatter, batches, [2.9, 2.9], [1.5, 1.5])
+    alone = est.mean_ellipse(jac[0], scatter[0], 5, [2.9, 2.9], [1.5, 1.5])
+    assert same["a_m"][0] == pytest.approx(alone["a_m"])
+
+
 def test_biases_are_not_divided_by_the_number_of_epochs():
     rng = np.random.default_rng(2)
     out = {}

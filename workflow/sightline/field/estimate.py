@@ -40,6 +40,12 @@ known-covariance ``chi2``). The semi-axes are ``sqrt(q lambda)`` of ``C``, the m
 azimuth clockwise from north. (Inflating ``S`` alone by the ratio of the two quantiles is also
 exact in both limits, but over-covers in between: 98 % instead of 95 % for ``k = 5`` and
 comparable parts in a Monte Carlo of normal batch means, against 94-95 % for this one.)
+
+One function holds this error model, :func:`mean_ellipse`, batched over any leading shape: a
+session's group calls it once with the scatter estimated from its epochs and the Jacobian
+averaged over them; a plan (:mod:`sightline.plans.predict`) calls it once for every candidate
+placement, with the Jacobian of the nominal lines of sight (:func:`epoch_jacobian`, one
+"epoch" per placement) and the scatter expected for the stated conditions.
 """
 
 from __future__ import annotations
@@ -49,11 +55,11 @@ from typing import Any
 
 import numpy as np
 import polars as pl
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
-from sightline.field.intersect import LineSet, group_lines, solve_lines
-from sightline.field.metrics import ellipse_from_cov
+from sightline import uncertainty as unc
+from sightline.field.intersect import LineSet, group_lines, solve_points
 from sightline.field.session import origin_of, target_enu_of, target_of
 from sightline.settings.field import EstimateUncertainty
 
@@ -165,83 +171,173 @@ def scatter_of_mean(
     return np.cov(batch_means(x, k).T, ddof=1) / k, k
 
 
-def effective_dof(scatter: NDArray[np.float64], total: NDArray[np.float64], batches: int) -> float:
-    """Effective degrees of freedom of ``total = scatter + known`` (2, 2) when ``scatter`` is
-    estimated from ``batches`` batch means and the rest is known (Nel & van der Merwe 1986):
-    ``(tr(C^2) + tr(C)^2) / ((tr(S^2) + tr(S)^2) / (k - 1))``; ``k - 1`` when the known part
-    is zero, infinite when the scatter is. NaN when not finite or ``k < 3``."""
+def effective_dof(
+    scatter: NDArray[np.float64], total: NDArray[np.float64], batches: ArrayLike
+) -> NDArray[np.float64] | float:
+    """Effective degrees of freedom of ``total = scatter + known`` (..., 2, 2) when ``scatter``
+    is estimated from ``batches`` (...) batch means and the rest is known (Nel & van der Merwe
+    1986): ``(tr(C^2) + tr(C)^2) / ((tr(S^2) + tr(S)^2) / (k - 1))``; ``k - 1`` when the known
+    part is zero, infinite when the scatter is. NaN when not finite or ``k < 3``. A float for
+    a single (2, 2) pair, else an array of the batch shape."""
     s, c = np.asarray(scatter, float), np.asarray(total, float)
-    if batches < 3 or not (np.all(np.isfinite(s)) and np.all(np.isfinite(c))):
-        return float("nan")
-    den = (np.trace(s @ s) + np.trace(s) ** 2) / (batches - 1)
-    if den <= 0:
-        return float("inf")
-    return float((np.trace(c @ c) + np.trace(c) ** 2) / den)
+    k = np.broadcast_to(np.asarray(batches, float), s.shape[:-2])
+
+    def tr2(m: NDArray) -> NDArray:  # tr(M^2) + tr(M)^2 of symmetric (..., 2, 2)
+        return np.einsum("...ij,...ji->...", m, m) + np.trace(m, axis1=-2, axis2=-1) ** 2
+
+    finite = np.all(np.isfinite(s), axis=(-2, -1)) & np.all(np.isfinite(c), axis=(-2, -1))
+    ok = (k >= 3) & finite
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = np.where(ok, tr2(np.where(finite[..., None, None], s, 0.0)), 1.0) / np.where(
+            ok, k - 1, 1.0
+        )
+        nu = np.where(den > 0, tr2(np.where(finite[..., None, None], c, 0.0)) / den, np.inf)
+    out = np.where(ok, nu, np.nan)
+    return float(out) if out.ndim == 0 else out
 
 
-def region_quantile(dof: float, prob: float = ELLIPSE_PROB) -> float:
+def region_quantile(dof: ArrayLike, prob: float = ELLIPSE_PROB) -> NDArray[np.float64] | float:
     """Quantile of the 2-D region of a mean whose covariance has ``dof`` degrees of freedom:
     Hotelling's ``2 dof / (dof - 1) F_{2, dof-1}(prob)``, ``chi2_2(prob)`` for infinite
-    ``dof``; NaN for ``dof <= 1`` or NaN."""
-    if not dof > 1:
-        return float("nan")
-    if np.isinf(dof):
-        return float(stats.chi2.ppf(prob, 2))
-    return float(2 * dof / (dof - 1) * stats.f.ppf(prob, 2, dof - 1))
+    ``dof``; NaN for ``dof <= 1`` or NaN. Elementwise over an array of ``dof``."""
+    d = np.asarray(dof, float)
+    ok = d > 1
+    finite = ok & np.isfinite(d)
+    safe = np.where(finite, d, 2.0)
+    q = np.where(finite, 2 * safe / (safe - 1) * stats.f.ppf(prob, 2, safe - 1), np.nan)
+    q = np.where(ok & ~np.isfinite(d), stats.chi2.ppf(prob, 2), q)
+    return float(q) if q.ndim == 0 else q
 
 
-def bias_jacobian(lines: LineSet, method: str, included: NDArray[np.bool_]) -> NDArray:
-    """Jacobian (2, 3K) of the mean (east, north) of the included epochs with respect to a
-    constant offset of each observer's east, north (m) and azimuth (rad), in that order.
+def epoch_jacobian(lines: LineSet, method: str) -> NDArray[np.float64]:
+    """Jacobian (E, 2, 3K) of each epoch's (east, north) solution with respect to a constant
+    offset of each observer's east, north (m) and azimuth (rad), in that order.
 
-    Central differences of :func:`sightline.field.intersect.solve_lines` with steps
-    ``STEP_M`` and ``STEP_DEG``; ``included`` (E,) selects the epochs of the estimate.
+    Central differences of :func:`sightline.field.intersect.solve_points` (the intersection
+    method itself) with steps ``STEP_M`` and ``STEP_DEG``; NaN where a solution is not finite.
+    Vectorised over the epochs: a planned placement is one "epoch" (:mod:`sightline.plans`).
     """
     k = lines.n_lines
-    jac = np.zeros((2, 3 * k))
+    jac = np.zeros((lines.n_epochs, 2, 3 * k))
 
-    def mean_en(p: NDArray, az: NDArray) -> NDArray:
-        ls = LineSet(p, az, lines.el, lines.sig_pos, lines.sig_az, lines.sig_el)
-        sol = solve_lines(ls, method, 0.0)
-        return np.array([np.nanmean(sol["e_m"][included]), np.nanmean(sol["n_m"][included])])
+    def en(p: NDArray, az: NDArray) -> NDArray:
+        return solve_points(
+            LineSet(p, az, lines.el, lines.sig_pos, lines.sig_az, lines.sig_el), method
+        )
 
     for j in range(k):
         for axis in (0, 1):
             d = np.zeros_like(lines.p)
             d[:, j, axis] = STEP_M
-            jac[:, 3 * j + axis] = (
-                mean_en(lines.p + d, lines.az) - mean_en(lines.p - d, lines.az)
-            ) / (2 * STEP_M)
+            jac[:, :, 3 * j + axis] = (en(lines.p + d, lines.az) - en(lines.p - d, lines.az)) / (
+                2 * STEP_M
+            )
         d_az = np.zeros_like(lines.az)
         d_az[:, j] = STEP_DEG
-        plus, minus = mean_en(lines.p, lines.az + d_az), mean_en(lines.p, lines.az - d_az)
-        jac[:, 3 * j + 2] = (plus - minus) / (2 * np.radians(STEP_DEG))
+        plus, minus = en(lines.p, lines.az + d_az), en(lines.p, lines.az - d_az)
+        jac[:, :, 3 * j + 2] = (plus - minus) / (2 * np.radians(STEP_DEG))
     return jac
 
 
+def bias_jacobian(lines: LineSet, method: str, included: NDArray[np.bool_]) -> NDArray:
+    """Jacobian (2, 3K) of the mean (east, north) of the included epochs (``included`` (E,))
+    with respect to a constant offset of each observer's east, north (m) and azimuth (rad):
+    the mean of :func:`epoch_jacobian` over those epochs (the mean is linear)."""
+    jac = epoch_jacobian(lines, method)[np.asarray(included, bool)]
+    finite = np.all(np.isfinite(jac), axis=(1, 2))
+    if not finite.any():
+        return np.full(jac.shape[1:], np.nan)
+    return jac[finite].mean(axis=0)
+
+
 def bias_covariances(
-    jac: NDArray[np.float64], position_sigma_m: Sequence[float], heading_sigma_deg: Sequence[float]
+    jac: NDArray[np.float64], position_sigma_m: ArrayLike, heading_sigma_deg: ArrayLike
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Covariances (2, 2) m^2 of the mean from the observers' position and heading biases.
+    """Covariances (..., 2, 2) m^2 of the mean from independent offsets of the observers'
+    positions and headings.
 
-    ``jac`` (2, 3K) from :func:`bias_jacobian`; ``position_sigma_m`` (K,) per horizontal axis,
-    ``heading_sigma_deg`` (K,). Returns (position part, heading part).
+    ``jac`` (..., 2, 3K) from :func:`bias_jacobian` / :func:`epoch_jacobian`;
+    ``position_sigma_m`` (..., K) per horizontal axis, ``heading_sigma_deg`` (..., K) (or
+    (K,) for every placement). Returns (position part, heading part).
     """
-    k = jac.shape[1] // 3
-    pos_var = np.repeat(np.asarray(position_sigma_m, float) ** 2, 2)
+    jac = np.asarray(jac, float)
+    k = jac.shape[-1] // 3
+    lead = jac.shape[:-2]
+    pos_sig = np.broadcast_to(np.asarray(position_sigma_m, float), (*lead, k))
+    head_sig = np.broadcast_to(np.asarray(heading_sigma_deg, float), (*lead, k))
+    pos_var = np.repeat(pos_sig**2, 2, axis=-1)
     pos_cols = np.array([3 * j + a for j in range(k) for a in (0, 1)])
-    head_cols = np.arange(k) * 3 + 2
-    jp, jh = jac[:, pos_cols], jac[:, head_cols]
-    head_var = np.radians(np.asarray(heading_sigma_deg, float)) ** 2
-    return jp @ np.diag(pos_var) @ jp.T, jh @ np.diag(head_var) @ jh.T
+    jp, jh = jac[..., pos_cols], jac[..., np.arange(k) * 3 + 2]
+    head_var = np.radians(head_sig) ** 2
+    pos = np.einsum("...ik,...k,...jk->...ij", jp, pos_var, jp)
+    head = np.einsum("...ik,...k,...jk->...ij", jh, head_var, jh)
+    return pos, head
 
 
-def ellipse95(cov_en: NDArray[np.float64], dof: float = float("inf")) -> tuple[float, float, float]:
-    """95 % semi-axes (m) and major-axis azimuth (deg clockwise from north, [0, 180)) of a
-    (2, 2) east-north covariance with ``dof`` degrees of freedom (:func:`region_quantile`;
-    infinite: known, ``chi2_2``); NaN when it is not finite."""
-    grow = region_quantile(dof) / region_quantile(float("inf"))
-    return ellipse_from_cov(np.asarray(cov_en, float) * grow, ELLIPSE_PROB)
+def ellipse95(cov_en: NDArray[np.float64], dof: ArrayLike = float("inf")) -> tuple[Any, Any, Any]:
+    """95 % semi-axes (m) and major-axis azimuth (deg clockwise from north, [0, 180)) of
+    (..., 2, 2) east-north covariances with ``dof`` (...) degrees of freedom
+    (:func:`region_quantile`; infinite: known, ``chi2_2``); NaN where it is not finite.
+    Floats for one covariance, arrays of the batch shape otherwise."""
+    c = np.asarray(cov_en, float)
+    grow = np.asarray(region_quantile(dof), float) / stats.chi2.ppf(ELLIPSE_PROB, 2)
+    grow = np.broadcast_to(grow, c.shape[:-2])
+    ok = np.all(np.isfinite(c), axis=(-2, -1)) & np.isfinite(grow)
+    safe = np.where(ok[..., None, None], c * np.where(ok, grow, 1.0)[..., None, None], np.eye(2))
+    a, b, az = unc.error_ellipse(safe, prob=ELLIPSE_PROB)
+    out = tuple(np.where(ok, v, np.nan) for v in (a, b, az))
+    if c.ndim == 2:
+        return tuple(float(v) for v in out)
+    return out
+
+
+def mean_ellipse(
+    jac: NDArray[np.float64],
+    scatter: NDArray[np.float64],
+    batches: ArrayLike,
+    position_sigma_m: ArrayLike,
+    heading_sigma_deg: ArrayLike,
+) -> dict[str, Any]:
+    """The covariance of the mean estimate and its 95 % ellipse: THE error model of an
+    estimate, batched over any leading shape (one session's group, or every placement of a
+    plan, :mod:`sightline.plans.predict`).
+
+    Parameters
+    ----------
+    jac : ndarray (..., 2, 3K)
+        Jacobian of the mean (east, north) with respect to each observer's east, north (m)
+        and azimuth (rad) offset (:func:`bias_jacobian`, :func:`epoch_jacobian`).
+    scatter : ndarray (..., 2, 2)
+        The epoch scatter's covariance of the mean, m^2: estimated by batch means
+        (:func:`scatter_of_mean`) for a session, expected for a plan.
+    batches : array_like (...)
+        The number of batch means ``scatter`` comes from (``k - 1`` degrees of freedom).
+    position_sigma_m, heading_sigma_deg : array_like (..., K) or (K,)
+        The bias priors of each observer (m per horizontal axis, deg).
+
+    Returns
+    -------
+    dict
+        ``cov`` (..., 2, 2) = ``scatter + position + heading`` and those parts, ``batches``,
+        ``dof`` (:func:`effective_dof`), ``a_m``, ``b_m``, ``azimuth_deg`` (the 95 % ellipse,
+        :func:`ellipse95`).
+    """
+    scatter = np.asarray(scatter, float)
+    pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg)
+    cov = scatter + pos + head
+    dof = effective_dof(scatter, cov, batches)
+    a, b, az = ellipse95(cov, dof)
+    return {
+        "cov": cov,
+        "scatter": scatter,
+        "position": pos,
+        "heading": head,
+        "batches": batches,
+        "dof": dof,
+        "a_m": a,
+        "b_m": b,
+        "azimuth_deg": az,
+    }
 
 
 def heading_sigmas_deg(
@@ -284,31 +380,23 @@ def mean_covariance(
     Returns
     -------
     dict
-        ``cov`` (2, 2) m^2 and its parts ``scatter``, ``position``, ``heading`` (each (2, 2));
-        ``batches`` (the batch count of the scatter), ``dof`` (:func:`effective_dof` of
-        ``cov``) and ``n_eff`` (the epochs' covariance trace over the scatter-of-the-mean
-        trace).
+        :func:`mean_ellipse` of the group (``cov`` (2, 2) m^2, its parts ``scatter``,
+        ``position``, ``heading``, ``batches``, ``dof``, the 95 % ellipse ``a_m``, ``b_m``,
+        ``azimuth_deg``) and ``n_eff`` (the epochs' covariance trace over the
+        scatter-of-the-mean trace).
     """
     scatter, k = scatter_of_mean(en_m, cfg.max_batches, cfg.min_batches, cfg.batch_test_level)
+    k_lines = lines.n_lines
     if included.any():
         jac = bias_jacobian(lines, method, included)
-        pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg)
     else:
-        pos = head = np.full((2, 2), np.nan)
+        jac = np.full((2, 3 * k_lines), np.nan)
+    parts = mean_ellipse(jac, scatter, k, position_sigma_m, heading_sigma_deg)
     n = len(en_m)
     raw = np.trace(np.cov(np.asarray(en_m, float).T)) if n >= 2 else np.nan
     tr = np.trace(scatter)
     n_eff = float(np.clip(raw / tr, 1.0, n)) if n >= 2 and tr > 0 else float(n)
-    cov = scatter + pos + head
-    return {
-        "cov": cov,
-        "scatter": scatter,
-        "position": pos,
-        "heading": head,
-        "batches": k,
-        "dof": effective_dof(scatter, cov, k),
-        "n_eff": n_eff,
-    }
+    return {**parts, "n_eff": n_eff}
 
 
 def estimate_columns(
@@ -317,7 +405,7 @@ def estimate_columns(
     """The ``ESTIMATE_COLUMNS`` of a metrics row from :func:`mean_covariance` and the mean
     position (``mean_lat_deg, mean_lon_deg, mean_alt_m``); ``est_alt_m`` NaN for 2-D."""
     cov = np.asarray(parts["cov"], float)
-    a, b, az = ellipse95(cov, parts["dof"])
+    a, b, az = parts["a_m"], parts["b_m"], parts["azimuth_deg"]
 
     def rss(c: NDArray) -> float:
         return float(np.sqrt(np.trace(c))) if np.all(np.isfinite(c)) else float("nan")

@@ -141,9 +141,8 @@ def intersection_angle_deg(az_deg: NDArray[np.float64]) -> NDArray[np.float64]:
     return best
 
 
-def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
-    """2-D method: positions (E, 3) with NaN up, covariances (E, 3, 3), ranges (E, K)."""
-    e = lines.n_epochs
+def _points_2d(lines: LineSet) -> tuple[NDArray, NDArray]:
+    """2-D method, positions only: horizontal points (E, 2) and ranges (E, K)."""
     if lines.n_lines == 2:
         p, az = lines.p, lines.az
         sol = isect.intersect_2d_law_of_sines(
@@ -154,9 +153,19 @@ def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
             p[:, 1, 1],
             azimuth_to_theta_deg(az[:, 1]),
         )
-        xy = np.column_stack([sol.x_m, sol.y_m])
-        ranges = np.column_stack([sol.range_a_m, sol.range_b_m])
-        sp = lines.sig_pos
+        return np.column_stack([sol.x_m, sol.y_m]), np.column_stack([sol.range_a_m, sol.range_b_m])
+    flat_p = lines.p.copy()
+    flat_p[..., 2] = 0.0
+    sol3 = isect.intersect_ls(flat_p, azel_to_enu(lines.az, np.zeros_like(lines.az)))
+    return sol3.point_m[:, :2], sol3.range_m
+
+
+def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
+    """2-D method: positions (E, 3) with NaN up, covariances (E, 3, 3), ranges (E, K)."""
+    e = lines.n_epochs
+    xy, ranges = _points_2d(lines)
+    if lines.n_lines == 2:
+        p, az, sp = lines.p, lines.az, lines.sig_pos
         cov2 = unc.intersection_2d_covariance(
             p[:, 0, :2],
             az[:, 0],
@@ -171,9 +180,6 @@ def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
         flat_p = lines.p.copy()
         flat_p[..., 2] = 0.0
         d = azel_to_enu(lines.az, np.zeros_like(lines.az))
-        sol3 = isect.intersect_ls(flat_p, d)
-        xy = sol3.point_m[:, :2]
-        ranges = sol3.range_m
         sig = lines.sig_pos.copy()
         sig[..., 2] = 0.0
         cov3 = unc.ls_covariance_3d(
@@ -186,28 +192,44 @@ def _solve_2d(lines: LineSet) -> tuple[NDArray, NDArray, NDArray]:
     return pos, cov, ranges
 
 
-def _solve_ls(lines: LineSet, weighted: bool) -> tuple[NDArray, NDArray, NDArray, NDArray]:
-    """3-D LS: positions (E, 3), covariances (E, 3, 3), ranges (E, K), miss distances (E, K)."""
+def _points_ls(lines: LineSet, weighted: bool) -> tuple[Any, NDArray | None]:
+    """3-D LS, positions only: the solution (``sightline.intersect`` LS result) and the line
+    weights of the weighted method (None unweighted)."""
     d = azel_to_enu(lines.az, lines.el)
     first = isect.intersect_ls(lines.p, d)
-    weights = None
-    sol = first
-    if weighted:
-        # the weights of sightline.uncertainty.weighted_ls, kept for the covariance
-        sig_angle = np.radians(np.sqrt(0.5 * (lines.sig_az**2 + lines.sig_el**2)))
-        sig_pos = np.sqrt(np.mean(lines.sig_pos**2, axis=-1))
-        sol = unc.weighted_ls(lines.p, d, sig_angle, sig_pos)
-        rng = np.linalg.norm(first.point_m[:, None, :] - lines.p, axis=-1)
-        weights = unc.line_weights(rng, sig_angle, sig_pos)
+    if not weighted:
+        return first, None
+    # the weights of sightline.uncertainty.weighted_ls, kept for the covariance
+    sig_angle = np.radians(np.sqrt(0.5 * (lines.sig_az**2 + lines.sig_el**2)))
+    sig_pos = np.sqrt(np.mean(lines.sig_pos**2, axis=-1))
+    sol = unc.weighted_ls(lines.p, d, sig_angle, sig_pos)
+    rng = np.linalg.norm(first.point_m[:, None, :] - lines.p, axis=-1)
+    return sol, unc.line_weights(rng, sig_angle, sig_pos)
+
+
+def _solve_ls(lines: LineSet, weighted: bool) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """3-D LS: positions (E, 3), covariances (E, 3, 3), ranges (E, K), miss distances (E, K)."""
+    sol, weights = _points_ls(lines, weighted)
     cov = unc.ls_covariance_3d(
         lines.p,
-        d,
+        azel_to_enu(lines.az, lines.el),
         unc.cov_from_sigmas(lines.sig_pos),
         np.radians(lines.sig_az) ** 2,
         np.radians(lines.sig_el) ** 2,
         weights=weights,
     )
     return sol.point_m, cov, sol.range_m, sol.distance_m
+
+
+def solve_points(lines: LineSet, method: str) -> NDArray[np.float64]:
+    """The horizontal solutions (E, 2) east / north, m, of one method, without covariances or
+    flags: what :func:`solve_lines` finds, at a fraction of its cost (the bias Jacobian of
+    :mod:`sightline.field.estimate` differentiates it)."""
+    if method not in METHODS:
+        raise ValueError(f"intersection.methods: unknown method {method!r}; expected {METHODS}")
+    if method == "2d":
+        return _points_2d(lines)[0]
+    return _points_ls(lines, weighted=method == "ls3d_weighted")[0].point_m[:, :2]
 
 
 def solve_lines(lines: LineSet, method: str, min_angle_deg: float) -> dict[str, NDArray[Any]]:
