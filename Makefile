@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= all
 
-.PHONY: all env run run-slurm report test test-slurm lint format dryrun bench clean-outputs regenerate-raw
+.PHONY: all env env-cluster run run-slurm report test test-slurm lint format dryrun bench clean-outputs regenerate-raw
 
 all: run
 
@@ -18,6 +18,10 @@ $(BIN)/snakemake: uv.lock pyproject.toml
 	@touch $@
 
 env: $(BIN)/snakemake
+
+# the environment plus the SLURM executor plugin (the optional dependency group `cluster`)
+env-cluster: env
+	$(PYTHON) -m uv sync --frozen --compile-bytecode --python $(PYTHON) --extra cluster
 
 run: env
 	$(BIN)/sightline run --cores $(CORES)
@@ -34,11 +38,11 @@ test: env
 
 # the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
 # slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)
-test-slurm: env
+test-slurm: env-cluster
 	$(BIN)/python -m pytest -p no:xdist -m cluster tests/cluster -v
 
 # the whole pipeline on a SLURM cluster, through profiles/slurm (docs/cluster.md)
-run-slurm: env
+run-slurm: env-cluster
 	$(BIN)/sightline run --profile profiles/slurm
 
 lint: env

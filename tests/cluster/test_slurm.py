@@ -39,8 +39,9 @@ MEASURED = {"samples_per_s"}
 TIMEOUT_S = 3600
 
 
-def _clone(dst: Path) -> None:
-    """A clean clone of the committed tree with its environment and the small configuration."""
+def _clone(dst: Path, env: str = "env") -> None:
+    """A clean clone of the committed tree with its environment (``make <env>``) and the small
+    configuration."""
     subprocess.run(["git", "clone", "-q", str(REPO_ROOT), str(dst)], check=True)
     head = subprocess.run(
         ["git", "-C", str(REPO_ROOT), "rev-parse", "HEAD"], capture_output=True, text=True
@@ -51,7 +52,7 @@ def _clone(dst: Path) -> None:
             shutil.rmtree(session)
     small = {"studies": tiny_studies(), "benchmarks": {"broad_dir": "tests/data/broad"}}
     (dst / "config" / "small.yaml").write_text(yaml.safe_dump(small))
-    subprocess.run(["make", "-s", "env"], cwd=dst, check=True, capture_output=True)
+    subprocess.run(["make", "-s", env], cwd=dst, check=True, capture_output=True)
 
 
 def _run(clone: Path, *args: str, env: dict[str, str] | None = None) -> str:
@@ -106,7 +107,7 @@ def runs(tmp_path_factory):
     base = tmp_path_factory.mktemp("slurm")
     local, cluster_clone = base / "local", base / "cluster"
     _clone(local)
-    _clone(cluster_clone)
+    _clone(cluster_clone, "env-cluster")  # with the SLURM executor plugin
     _run(local, "--cores", "2")
     with Cluster(base / "scheduler") as cluster:
         env = {k: v for k, v in cluster.env.items() if k != "SLURM_CONF"}  # configless node
