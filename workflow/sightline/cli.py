@@ -20,6 +20,7 @@ COMMANDS = {
     "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
     "run": "run the pipeline here: one run at a time, recovers a killed run, lists failed sessions",
     "config-schema": "print, write or check the config schema generated from the settings",
+    "audit": "the lineage of a result down to the raw logs, checked: ok, stale, altered, missing",
 }
 
 
