@@ -8,6 +8,8 @@ from pathlib import Path
 
 import yaml
 
+from sightline.workcopy import copy_pipeline
+
 #: Root of the repository (the folder holding the Snakefile).
 REPO_ROOT = Path(__file__).resolve().parents[1]
 #: Test data (``tests/data``: small real and synthetic logs, BROAD excerpts).
@@ -17,12 +19,7 @@ TEST_DATA = REPO_ROOT / "tests" / "data"
 def copy_repo(work: Path, sessions: list[str]) -> None:
     """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions."""
     work.mkdir(parents=True)
-    for item in ("Snakefile", "config", "profiles", "workflow", "data"):
-        src = REPO_ROOT / item
-        if src.is_dir():
-            shutil.copytree(src, work / item, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy2(src, work / item)
+    copy_pipeline(REPO_ROOT, work)
     for s in sessions:
         shutil.copytree(REPO_ROOT / "raw" / s, work / "raw" / s)
 

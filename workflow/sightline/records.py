@@ -426,6 +426,14 @@ def read_record(path: str | Path, data: bytes | None = None) -> dict[str, Any] |
         except (ValueError, OSError, AttributeError):
             return None
         return rec if isinstance(rec, dict) else None
+    if data is None and kind == "parquet":  # the footer only
+        try:
+            import pyarrow.parquet as pq
+
+            raw = (pq.read_metadata(path).metadata or {}).get(PARQUET_KEY)
+        except Exception:
+            return None
+        return json.loads(raw) if raw else None
     if data is None:
         data = Path(path).read_bytes()
     return embedded_record(data, kind)

@@ -60,13 +60,13 @@ def test_field_pages_escape_session_text():
     df = pl.DataFrame({"quantity": ["q"], "sightline": ["1"], "report": ["2"]})
     metrics = pl.DataFrame({"observers": ["A+B"], "method": ["m"], "n_epochs": [3]})
     obs = pl.DataFrame({"observer": ["A"], "n_fixes": [3]})
-    page = pages.metrics_page("s1", HOSTILE_TEXT, df, metrics, obs, HOSTILE_TEXT)
+    page = pages.metrics_page("s1", HOSTILE_TEXT, df, metrics, obs)
     failed = {
         "failed_stage": "check_session",
         "error": f"raw/bad/session.yaml: key {HOSTILE_TEXT!r}",
     }
     summary = pages.summary_page(df, {"bad": failed})
-    gps = pages.gps_static_page("g1", HOSTILE_TEXT, df, "note")
+    gps = pages.gps_static_page("g1", HOSTILE_TEXT, df)
     for p in (page, summary, gps):
         body = "\n".join(map(escape_text, p.notes)) + "".join(t.as_raw_html() for t in p.tables)
         assert live_markup(body) == [] and "<script" not in body

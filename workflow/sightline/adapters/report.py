@@ -13,6 +13,7 @@ from sightline import failures
 from sightline.adapters.common import param, stage_log
 from sightline.provenance import write_parquet
 from sightline.records import stamp
+from sightline.report.footer import add_footer
 from sightline.report.index import write_index
 from sightline.report.prose import prose
 from sightline.report.tables import gt_table, read_csv, write_csv, write_html_page
@@ -37,6 +38,7 @@ def run_index(input, output, params, log) -> None:
             list(params.simulated_sessions or []),
             answer=_summary_rows(summary),
         )
+        add_footer(path)
         stamp(path)
         logger.info("wrote %s listing the reports under %s", path, reports_dir)
 

@@ -44,6 +44,20 @@ def _value(v: Any) -> str:
     return v if v == ABSENT else json.dumps(v, sort_keys=True)
 
 
+#: How each kind of reason reads; the kinds in _HASHED show hashes, the others values.
+_TEXT = {
+    "content": "content {new} does not match {old} {note}",
+    "record": "no provenance record: {what} {note}",
+    "missing": "missing {note}",
+    "input": "input {what} changed since: {old} -> {new}",
+    "upstream": "input {what} is {new_word}",
+    "param": "parameter {what}: {old} -> {new} {note}",
+    "code": "code {what}: {old} -> {new} {note}",
+    "session": "{what}: {old} -> {new} (session.yaml)",
+}
+_HASHED = ("content", "input", "code")
+
+
 @dataclass
 class Reason:
     """Why a node is not ``ok``: ``kind`` is ``content``, ``record``, ``missing``, ``input``,
@@ -57,24 +71,15 @@ class Reason:
     note: str = ""
 
     def text(self) -> str:
-        k, w = self.kind, self.what
-        if k == "content":
-            return f"content {short(self.new)} does not match {short(self.old)} {self.note}"
-        if k == "record":
-            return f"no provenance record: {w} {self.note}".rstrip()
-        if k == "missing":
-            return f"missing {self.note}".rstrip()
-        if k == "input":
-            return f"input {w} changed since: {short(self.old)} -> {short(self.new)}"
-        if k == "upstream":
-            return f"input {w} is {self.new}"
-        if k == "param":
-            return f"parameter {w}: {_value(self.old)} -> {_value(self.new)} {self.note}".rstrip()
-        if k == "code":
-            return f"code {w}: {short(self.old)} -> {short(self.new)}"
-        if k == "session":
-            return f"{w}: {_value(self.old)} -> {_value(self.new)} (session.yaml)"
-        return f"{w}: {self.note}"
+        """One line: what differs, old and new (hashes short, values as JSON)."""
+        values = {
+            "what": self.what,
+            "note": self.note,
+            "old": short(self.old) if self.kind in _HASHED else _value(self.old),
+            "new": short(self.new) if self.kind in _HASHED else _value(self.new),
+            "new_word": self.new,
+        }
+        return _TEXT.get(self.kind, "{what}: {note}").format(**values).rstrip()
 
     def as_dict(self) -> dict[str, Any]:
         out = {"verdict": self.verdict, "kind": self.kind, "what": self.what, "text": self.text()}

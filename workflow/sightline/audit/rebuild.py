@@ -33,21 +33,15 @@ from typing import Any
 from sightline import records as rc
 from sightline.audit.lineage import Lineage, Node, short
 from sightline.audit.today import Today, differences
+from sightline.workcopy import copy_pipeline
 
 #: Default tolerances of table values (stated in the output).
 RTOL = 1e-9
 ATOL = 1e-12
-#: What the temporary copy holds besides the sources.
-WORKFLOW = ("Snakefile", "workflow", "config", "data", "profiles")
 
 
 def _copy_workflow(here: Path, there: Path, configfile: Path) -> None:
-    for item in WORKFLOW:
-        src = here / item
-        if src.is_dir():
-            shutil.copytree(src, there / item, ignore=shutil.ignore_patterns("__pycache__"))
-        elif src.is_file():
-            shutil.copy2(src, there / item)
+    copy_pipeline(here, there)
     if not (there / configfile).exists() and not configfile.is_absolute():
         (there / configfile).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(here / configfile, there / configfile)

@@ -35,27 +35,15 @@ def _text(key: str, **values: Any) -> Any:
     return prose("field", key, **values)
 
 
-def provenance_note(stage: str, record: Mapping[str, Any]) -> str:
-    """The page note naming the sightline version, the rule and its inputs with their digests.
-
-    ``record`` is ``sightline.provenance.provenance_record(...)`` (``version``, ``inputs``
-    {path: sha256}).
-    """
-    files = ", ".join(
-        _text("provenance_file", path=p, digest=h[:12]) for p, h in record["inputs"].items()
-    )
-    return _text("provenance", version=record["version"], stage=stage, files=files)
-
-
 def metrics_page(
     session: str,
     description: str | None,
     comparison: pl.DataFrame,
     metrics: pl.DataFrame,
     observers: pl.DataFrame,
-    note: str,
 ) -> Page:
-    """``metrics.html`` of one session: the report's table, the metrics and the observers."""
+    """``metrics.html`` of one session: the report's table, the metrics and the observers
+    (what made them is the page's footer, :mod:`sightline.report.footer`)."""
     tables = [
         gt_table(comparison, _text("metrics.comparison_caption")),
         gt_table(
@@ -73,7 +61,6 @@ def metrics_page(
     notes = [
         prose_html("field", "metrics.session", session=session, description=description or ""),
         _text("metrics.notes"),
-        note,
     ]
     return Page(_text("metrics.title", session=session), tables, notes)
 
@@ -102,10 +89,10 @@ def summary_page(summary: pl.DataFrame, failed: Mapping[str, Mapping[str, str]])
     return Page(_text("summary.title"), [table], notes)
 
 
-def gps_static_page(session: str, description: str | None, table: pl.DataFrame, note: str) -> Page:
+def gps_static_page(session: str, description: str | None, table: pl.DataFrame) -> Page:
     """``gps_static.html`` of one marker session: the precision and bias row."""
     return Page(
         _text("gps_static.title", session=session),
         [gt_table(table, _text("gps_static.caption"), decimals=3)],
-        [description or "", _text("gps_static.notes"), note],
+        [description or "", _text("gps_static.notes")],
     )

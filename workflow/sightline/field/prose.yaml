@@ -1,11 +1,6 @@
 # Page prose of the field-test family (read through sightline.report.prose.prose("field", key)).
 # Whole sentences; {name} placeholders are filled by the code.
 
-# The last note of a page: where its numbers come from.
-provenance: "Produced by sightline {version}, rule {stage}, from {files}."
-# One input file of the provenance note.
-provenance_file: "{path} (sha256 {digest})"
-
 metrics:
   title: "Field test {session}"
   session: "Field test <b>{session}</b>. {description}"

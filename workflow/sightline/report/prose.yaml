@@ -228,3 +228,19 @@ paper_comparison:
       sigma_lat_m: "sigma latitude"
       sigma_lon_m: "sigma longitude"
       abs_error_m: "absolute (Haversine) error"
+
+# The provenance footer of every page (sightline.report.footer): what the result was made
+# from and how to audit it. HTML; the values are escaped.
+footer:
+  text: "<b>Made from</b> {sources}. <b>Config sections</b> (as each session saw them):
+    {sections}. sightline {version}, code digest <code>{code}</code> ({modules} modules of
+    {stages} stages). <b>Audit it:</b> <code>sightline audit {path}</code> rehashes every
+    file down to the logs and compares each stage's parameters and code with today's;
+    <code>sightline audit --rebuild {path}</code> makes it again from the logs and compares."
+  source: "<code>{path}</code> <code>{digest}</code>"
+  section: "<code>{section}</code> <code>{digest}</code>"
+  section_views: "<code>{section}</code> {views}"
+  section_view: "<code>{digest}</code> ({sessions})"
+  many: "{n} source files (raw logs, session.yaml and data files, listed below)"
+  details: "<details><summary>The {n} source files and their SHA-256 (first 12 digits)</summary><ul>{items}</ul></details>"
+  none: "nothing"

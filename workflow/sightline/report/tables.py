@@ -17,13 +17,15 @@ from urllib.parse import quote
 import polars as pl
 from great_tables import GT
 
-from sightline.records import stamp
+from sightline.records import in_job, stamp
 from sightline.report.safe import csv_safe_frame, csv_unguard_frame, escape_text
 
 PAGE = """<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{title}</title>
 <style>body{{font-family:system-ui,sans-serif;margin:2em;max-width:80em}}
-p.note{{color:#444;max-width:60em}}</style></head>
+p.note{{color:#444;max-width:60em}}
+footer.provenance{{color:#555;font-size:85%;max-width:60em;border-top:1px solid #ccc;
+margin-top:2em;padding-top:.4em}}</style></head>
 <body>
 {body}
 </body></html>
@@ -88,7 +90,8 @@ def write_html_page(
 
     The title and every note are text, escaped, unless they are
     :class:`~sightline.report.safe.Html` (prose filled by ``prose_html``); image paths are
-    URL-quoted. In a job, the job's provenance record is embedded in a ``<meta>`` element
+    URL-quoted. In a job, the page ends with its provenance footer
+    (:mod:`sightline.report.footer`) and the job's record is embedded in a ``<meta>`` element
     (:func:`sightline.records.stamp`).
     """
     path = Path(path)
@@ -102,6 +105,10 @@ def write_html_page(
         'style="max-width:100%"></p>'
         for src in images
     ]
+    if in_job():  # what the page was made from, and how to audit it
+        from sightline.report.footer import footer_html
+
+        parts.append(footer_html(path))
     path.write_text(PAGE.format(title=title, body="\n".join(parts)))
     return stamp(path)
 

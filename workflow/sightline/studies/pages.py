@@ -222,17 +222,6 @@ def efficiency(df: pl.DataFrame, cfg: Efficiency) -> StudyPage:
 # --------------------------------------------------------------------------------------------
 
 
-def provenance_note(record: Mapping[str, Any]) -> str:
-    """One sentence naming the package version, the rule and each input with its SHA-256.
-
-    ``record`` is a :func:`sightline.provenance.provenance_record`.
-    """
-    files = ", ".join(
-        say("provenance.file", path=p, digest=h[:12]) for p, h in record["inputs"].items()
-    )
-    return say("provenance.note", version=record["version"], stage=record["stage"], files=files)
-
-
 def _verdict(ok: bool) -> str:
     return "PASS" if ok else "FAIL"
 
@@ -241,7 +230,6 @@ def zero_error_2d_notes(
     df: pl.DataFrame,
     bounds: ZeroError,
     reported_m: float | None,
-    record: Mapping[str, Any],
 ) -> list[str]:
     """Notes of the 2-D page: verdict and largest errors, the printed angles, each scenario.
 
@@ -253,8 +241,6 @@ def zero_error_2d_notes(
         The ``zero_error`` config section (``max_error_2d_m``, ``max_forms_diff_m``, m).
     reported_m : float or None
         The largest error the report states, m.
-    record : mapping
-        The provenance record of the page.
     """
     printed = df["error_printed_angles_m"]
     notes = prose_html(
@@ -274,11 +260,12 @@ def zero_error_2d_notes(
         for r in df.iter_rows(named=True)
         if r["note"]
     ]
-    return [*notes, provenance_note(record)]
+    return notes
 
 
-def zero_error_3d_notes(df: pl.DataFrame, record: Mapping[str, Any]) -> list[str]:
-    """Notes of the 3-D page: verdict and largest difference, the conventions, provenance."""
+def zero_error_3d_notes(df: pl.DataFrame) -> list[str]:
+    """Notes of the 3-D page: verdict and largest difference, the conventions (what made it
+    is the page's footer, :mod:`sightline.report.footer`)."""
     matches = int(df["matches_paper"].sum())
     meeting = df.filter(df["dist_to_A_m"] + df["dist_to_B_m"] < 1e-9)["scenario"].to_list()
     notes = prose_html(
@@ -290,4 +277,4 @@ def zero_error_3d_notes(df: pl.DataFrame, record: Mapping[str, Any]) -> list[str
         max_abs=df["max_abs_diff_m"].max(),
         meeting=", ".join(map(str, meeting)),
     )
-    return [*notes, provenance_note(record)]
+    return notes

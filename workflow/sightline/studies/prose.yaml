@@ -179,6 +179,3 @@ zero_error_3d:
       line; equal for two lines, as the report checks (Section 4.3); zero where the lines truly
       intersect (scenarios {meeting}). condition_r: condition number of R (Eq. 2-25).
 
-provenance:
-  note: Produced by sightline {version}, rule {stage}, from {files}.
-  file: "{path} (sha256 {digest})"

@@ -25,7 +25,6 @@ from sightline.field import pages
 from sightline.field import scene as sc
 from sightline.field import session as fs
 from sightline.field import tables as tb
-from sightline.provenance import provenance_record
 from sightline.records import stamp
 from sightline.report.tables import read_csv, write_csv, write_html_page
 from sightline.settings.field import Intersection, Metrics
@@ -39,10 +38,6 @@ def _paper_values(path: str | Path) -> dict[str, Any]:
 def gps_static_paper(session: Any, paper_values_path: str | Path) -> dict[str, Any] | None:
     """The report's values for a gps_static session (its ``paper_ref``), or None."""
     return fs.gps_static_entry(_paper_values(paper_values_path), session.spec.get("paper_ref"))
-
-
-def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str]) -> str:
-    return pages.provenance_note(stage, provenance_record(stage, params, inputs))
 
 
 def _write_page(path: str, page: pages.Page, image: str) -> None:
@@ -85,16 +80,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         title = sc.session_title(wildcards.session, sess.get("description"))
         confidence = float(cfg.ellipse_confidence)
         fig.session_figure(output.figure, title, obs_xy, clouds, stats, truth, confidence)
-        inputs = [
-            param(input, "intersections"),
-            param(input, "pairs"),
-            *param(input, "poses"),
-            *param(input, "gps"),
-        ]
-        note = _provenance_note("field_metrics", {**cfg.to_dict(), **sess}, inputs)
-        page = pages.metrics_page(
-            wildcards.session, sess.get("description"), comp, metrics, obs, note
-        )
+        page = pages.metrics_page(wildcards.session, sess.get("description"), comp, metrics, obs)
         _write_page(output.metrics_html, page, output.figure)
         logger.info("wrote metrics for %d solution groups", metrics.height)
 
@@ -170,7 +156,6 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
             stats,
             float(cfg.ellipse_confidence),
         )
-        note = _provenance_note("gps_static", {**cfg.to_dict(), **sess}, [param(input, "gps")])
-        page = pages.gps_static_page(wildcards.session, sess.get("description"), df, note)
+        page = pages.gps_static_page(wildcards.session, sess.get("description"), df)
         _write_page(output.html, page, output.figure)
         logger.info("%s: %d fixes", wildcards.session, stats["n_fixes"])

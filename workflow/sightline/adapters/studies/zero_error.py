@@ -10,7 +10,6 @@ from pathlib import Path
 
 from sightline.adapters.common import param, stage_log
 from sightline.adapters.studies.writing import write_page
-from sightline.provenance import provenance_record
 from sightline.report.tables import gt_table, write_csv
 from sightline.settings.studies import ZeroError
 from sightline.studies import pages
@@ -40,7 +39,6 @@ def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
             df["forms_diff_m"].max(),
             bool(df["within_bound"].all()),
         )
-        record = provenance_record("zero_error_2d", raw, [input.scenarios])
         x, y = two_d["target_m"][:2]
         table = gt_table(
             df.select(pages.ZERO_ERROR_2D_COLUMNS),
@@ -52,7 +50,7 @@ def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
             output.html,
             say("zero_error_2d.title"),
             [table],
-            pages.zero_error_2d_notes(df, cfg, reported, record),
+            pages.zero_error_2d_notes(df, cfg, reported),
             [output.figure, output.errors_figure],
         )
 
@@ -60,7 +58,6 @@ def run_zero_error_2d(input, output, params, log) -> None:  # noqa: A002
 def run_zero_error_3d(input, output, params, log) -> None:  # noqa: A002
     """Rule ``zero_error_3d``: Figures 4-20..4-23 scenarios -> CSV, HTML, one PNG per group."""
     with stage_log(log, "zero_error_3d") as logger:
-        raw = dict(param(params, "zero_error"))
         three_d = ze.load_scenarios(input.scenarios)["three_d"]
         df = ze.zero_error_3d(three_d)
         write_csv(df, output.csv)
@@ -73,7 +70,6 @@ def run_zero_error_3d(input, output, params, log) -> None:  # noqa: A002
             df.height,
             df["max_abs_diff_m"].max(),
         )
-        record = provenance_record("zero_error_3d", raw, [input.scenarios])
         table = (
             gt_table(
                 df.select(pages.ZERO_ERROR_3D_COLUMNS),
@@ -90,6 +86,6 @@ def run_zero_error_3d(input, output, params, log) -> None:  # noqa: A002
             output.html,
             say("zero_error_3d.title"),
             [table],
-            pages.zero_error_3d_notes(df, record),
+            pages.zero_error_3d_notes(df),
             [by_id[g["id"]] for g in three_d["groups"]],
         )
