@@ -79,7 +79,7 @@ def audit_all(work: Path, status: int) -> dict:
     lines = text.stdout.splitlines()
     counts = dict(re.findall(r"(\w+) (\d+)", lines[-1]))
     assert {k: int(v) for k, v in counts.items()} == body["counts"]
-    shown = set(re.findall(r"^(stale|altered|missing) +(\S+)  \[", text.stdout, flags=re.M))
+    shown = set(re.findall(r"^(stale|altered|missing) +(.+?)  \[", text.stdout, flags=re.M))
     bad = {(n["verdict"], n["label"]) for n in body["nodes"] if n["verdict"] != "ok"}
     assert shown == bad
     for n in body["nodes"]:  # each reason is printed under its node
