@@ -12,6 +12,7 @@ Everything is computed once per audit and cached.
 
 from __future__ import annotations
 
+import json
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -36,11 +37,13 @@ class Today:
         self._views: dict[str, Any] = {}
         self._code: dict[str, Any] = {}
         self._schemas: dict[str, Any] = {}
+        self._merged: dict[str, Any] = {}
 
     @cached_property
     def config(self) -> dict[str, Any]:
         try:
-            data = yaml.safe_load(self.configfile.read_text(encoding="utf-8"))
+            loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+            data = yaml.load(self.configfile.read_text(encoding="utf-8"), Loader=loader)
         except (OSError, yaml.YAMLError) as exc:
             raise Unavailable(f"{self.configfile} cannot be read: {exc}") from exc
         if not isinstance(data, dict):
@@ -78,7 +81,12 @@ class Today:
                 found = load_session(folder, self.schema("session.schema.yaml"))
                 if not found.ok:
                     raise Unavailable(found.error)
-                view = session_config(self.config, found, self.schema("config.schema.yaml"))
+                # sessions with the same params: (most have none) see the same config
+                key = json.dumps(found.spec.get("params") or {}, sort_keys=True, default=str)
+                if key not in self._merged:
+                    schema = self.schema("config.schema.yaml")
+                    self._merged[key] = session_config(self.config, found, schema)
+                view = self._merged[key]
             except (SightlineError, OSError) as exc:
                 view = Unavailable(str(exc))
             except Unavailable as exc:
