@@ -209,3 +209,12 @@ def test_the_command_exit_status_text_and_json(run, capsys):
     text = capsys.readouterr().out
     assert text.splitlines()[0].startswith(f"{CSV}  [second]") and "altered" in text.splitlines()[0]
     assert _cli() == 2 and _cli("--all", CSV) == 2
+
+
+def test_a_session_added_since_the_run_is_named(run, capsys):
+    Path("raw/t").mkdir()
+    Path("raw/t/session.yaml").write_text("kind: gyro_stationary\n")
+    assert _cli("--all") == 1
+    out = capsys.readouterr().out
+    assert "stale    raw/t/session.yaml  [source]" in out
+    assert "not read by any job of the run" in out

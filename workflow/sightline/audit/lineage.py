@@ -54,6 +54,7 @@ _TEXT = {
     "param": "parameter {what}: {old} -> {new} {note}",
     "code": "code {what}: {old} -> {new} {note}",
     "session": "{what}: {old} -> {new} (session.yaml)",
+    "unrun": "{note}",
 }
 _HASHED = ("content", "input", "code")
 
@@ -181,6 +182,7 @@ class Lineage:
         self.today = today or Today()
         self.nodes: dict[str, Node] = {}
         self.roots: list[str] = []
+        self.n_outputs = 0
         self._sessions: dict[str, list[Reason]] = {}
         dirs = [self.today.path_of(k, k.split("_")[0]) for k in ("intermediate_dir", "reports_dir")]
         #: the run's output folders: a file there should have a record
@@ -258,9 +260,29 @@ class Lineage:
         outputs = {o for o in outputs if not rc.is_sidecar(o)}
         roots = sorted({n.id for n in nodes if n.record is not None} | outputs)
         self.add(roots)
+        self.n_outputs = len(roots)
+        self._unrun_sessions()
         return sorted(
             n.id for n in nodes if n.id not in outputs and n.record is None and n.id not in named
         )
+
+    def _unrun_sessions(self) -> None:
+        """A ``session.yaml`` under ``raw/`` that no job of the run read: a session added
+        since the run (the summary and the index do not have it yet)."""
+        read = {
+            (n.record.get("session") or {}).get("file")
+            for n in self.nodes.values()
+            if n.record is not None
+        }
+        raw = Path(self.today.path_of("raw_dir", "raw"))
+        for path in sorted(raw.glob("*/session.yaml")) if raw.is_dir() else []:
+            rel = rc.relative(path)
+            if rel not in read:
+                node = self.file(rel)
+                node.kind = "source"
+                note = "not read by any job of the run: a session added since? (sightline run)"
+                node.reasons.append(Reason("stale", "unrun", rel, note=note))
+                self.roots.append(rel)
 
     def _expand(self, todo: list[str]) -> None:
         seen: set[str] = set()

@@ -135,7 +135,7 @@ def summary(lineage: Lineage, strays: list[str], seconds: float) -> list[str]:
     nodes = lineage.reachable()
     files = sum(1 for n in nodes if n.kind != "config")
     out = [
-        f"sightline audit --all: {len(lineage.roots)} outputs of the run, {files} files and "
+        f"sightline audit --all: {lineage.n_outputs} outputs of the run, {files} files and "
         f"{len(nodes) - files} config sections checked in {seconds:.1f} s"
     ]
     order = {v: i for i, v in enumerate(reversed(VERDICTS))}
