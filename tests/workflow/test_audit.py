@@ -20,7 +20,7 @@ import re
 import shutil
 import subprocess
 import sys
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 import pytest
 import yaml
@@ -83,8 +83,9 @@ def audit_all(work: Path, status: int) -> dict:
     bad = {(n["verdict"], n["label"]) for n in body["nodes"] if n["verdict"] != "ok"}
     assert shown == bad
     for n in body["nodes"]:  # each reason is printed under its node
-        for r in n["reasons"]:
-            assert r["text"] in text.stdout
+        for r in n["reasons"]:  # (inputs not ok for the same reason share a line)
+            shown_as = PurePosixPath(r["what"]).name if r["kind"] == "upstream" else r["text"]
+            assert shown_as in text.stdout, r
     body["by_id"] = {n["id"]: n for n in body["nodes"]}
     return body
 

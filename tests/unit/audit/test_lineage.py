@@ -13,6 +13,7 @@ from types import SimpleNamespace
 import polars as pl
 import pytest
 import yaml
+from support import REPO_ROOT
 
 from sightline import records as rc
 from sightline.audit.lineage import Lineage
@@ -218,3 +219,38 @@ def test_a_session_added_since_the_run_is_named(run, capsys):
     out = capsys.readouterr().out
     assert "stale    raw/t/session.yaml  [source]" in out
     assert "not read by any job of the run" in out
+
+
+def test_a_changed_session_yaml_names_its_keys(tmp_path, monkeypatch):
+    """A job of a session records its session.yaml; check_session's record holds the spec,
+    so an edit is named key by key (and the session's config view is today's)."""
+    monkeypatch.chdir(tmp_path)
+    Path("config").mkdir()  # the real config: a session's view is validated as a whole
+    config = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())
+    Path("config/config.yaml").write_text(yaml.safe_dump(config))
+    tol = config["pairing"]["tolerance_s"]
+    Path("raw/s").mkdir(parents=True)
+    Path("raw/s/still.txt").write_text("1\n")
+    spec = {"kind": "gyro_stationary", "log": "still.txt", "date": "2018-08-20"}
+    Path("raw/s/session.yaml").write_text(yaml.safe_dump(spec))
+    rc.register_sessions({"s": SimpleNamespace(folder=Path("raw/s"))})
+    wc = SimpleNamespace(session="s")
+    check = rc.make_job("check_session", ["raw/s/session.yaml"], ["intermediate/s/session.json"],
+                        {"spec": spec, "code": _code()}, wc)  # fmt: skip
+    with rc.job_context(check):
+        write_json({"session": "s"}, "intermediate/s/session.json", "check_session")
+    section = rc.tagged(config["pairing"], "pairing", "s")
+    job = rc.make_job("first", ["raw/s/still.txt"], [A], {"pairing": section, "code": _code()}, wc)
+    with rc.job_context(job):
+        write_parquet(pl.DataFrame({"x": [1.0]}), A, "first")
+    assert set(verdicts(audit(A)).values()) == {"ok"}
+    Path("raw/s/session.yaml").write_text(yaml.safe_dump({**spec, "date": "2018-08-21"}))
+    lin = audit(A)
+    assert verdicts(lin)["raw/s/session.yaml"] == "altered"
+    assert verdicts(lin)[A] == "stale"
+    assert 'date in raw/s/session.yaml: "2018-08-20" -> "2018-08-21"' in reasons(lin, A)
+    # a session params: override is the config as that session sees it
+    override = {**spec, "params": {"pairing": {"tolerance_s": tol * 2}}}
+    Path("raw/s/session.yaml").write_text(yaml.safe_dump(override))
+    text = f"parameter pairing.tolerance_s: {tol} -> {tol * 2} (as s sees it)"
+    assert text in reasons(audit(A), A)

@@ -53,7 +53,7 @@ _TEXT = {
     "upstream": "input {what} is {new_word}",
     "param": "parameter {what}: {old} -> {new} {note}",
     "code": "code {what}: {old} -> {new} {note}",
-    "session": "{what}: {old} -> {new} (session.yaml)",
+    "session": "{what}: {old} -> {new}",
     "unrun": "{note}",
 }
 _HASHED = ("content", "input", "code")
@@ -416,14 +416,13 @@ class Lineage:
             out: list[Reason] = []
             inter = self.today.path_of("intermediate_dir", "intermediate")
             try:
-                from sightline.sessions.discovery import read_yaml
-
                 rec = rc.read_record(Path(inter) / sid / "session.json") or {}
                 old = (rec.get("params") or {}).get("spec")
-                new = rc.jsonable(read_yaml(Path(sess["file"])))
-                if old is not None:
+                today = self.today.session(sid, sess["file"])
+                new = rc.jsonable(today.spec) if today.ok else None
+                if old is not None and new is not None:
                     out = [
-                        Reason("stale", "session", f"{sess['file']} {k}", o, n)
+                        Reason("stale", "session", f"{k} in {sess['file']}", o, n)
                         for k, o, n in differences(old, new, "")
                     ]
             except Exception:  # an unreadable session.yaml: the hashes say enough

@@ -24,6 +24,33 @@ def node_line(node: Node) -> str:
     return line
 
 
+def reason_lines(node: Node) -> list[str]:
+    """The reasons of a node, one per line; inputs that are not ``ok`` for the same reason
+    share a line (``inputs dir/{a,b} are stale``)."""
+    out: list[str] = []
+    upstream: dict[str, list[str]] = {}
+    for r in node.reasons:
+        if r.kind == "upstream":
+            upstream.setdefault(str(r.new), []).append(r.what)
+    done: set[str] = set()
+    for r in node.reasons:
+        if r.kind != "upstream" or len(upstream[str(r.new)]) == 1:
+            out.append(f"{r.verdict}: {r.text()}")
+        elif str(r.new) not in done:
+            done.add(str(r.new))
+            paths = upstream[str(r.new)]
+            out.append(f"{r.verdict}: inputs {_paths_label(paths)} are {r.new}")
+    return out
+
+
+def _paths_label(paths: list[str]) -> str:
+    if len(paths) == 1:
+        return paths[0]
+    base = os.path.commonpath([str(PurePosixPath(p).parent) for p in paths])
+    names = ",".join(str(PurePosixPath(p).relative_to(base)) if base else p for p in paths)
+    return f"{base}/{{{names}}}" if base else "{" + names + "}"
+
+
 def _details(node: Node, params: bool, code: bool) -> list[str]:
     out: list[str] = []
     rec = node.record
@@ -64,11 +91,7 @@ def job_key(node: Node) -> str | None:
 
 
 def _group_label(nodes: list[Node]) -> str:
-    if len(nodes) == 1:
-        return nodes[0].label
-    base = os.path.commonpath([str(PurePosixPath(n.id).parent) for n in nodes])
-    names = ",".join(str(PurePosixPath(n.id).relative_to(base)) if base else n.id for n in nodes)
-    return f"{base}/{{{names}}}" if base else "{" + names + "}"
+    return nodes[0].label if len(nodes) == 1 else _paths_label([n.id for n in nodes])
 
 
 def _groups(lineage: Lineage, ids: list[str]) -> list[list[str]]:
@@ -117,7 +140,7 @@ def tree(
         if first:
             for n in nodes:
                 who = "" if len(nodes) == 1 else f"{PurePosixPath(n.id).name}: "
-                out.extend(f"{pad}{r.verdict}: {who}{r.text()}" for r in n.reasons)
+                out.extend(f"{pad}{who}{line}" for line in reason_lines(n))
             out.extend(f"{pad}{ln}" for ln in _details(node, params, code))
         for i, g in enumerate(kids):
             visit(g, inner, i == len(kids) - 1, depth + 1)
@@ -143,7 +166,7 @@ def summary(lineage: Lineage, strays: list[str], seconds: float) -> list[str]:
         if node.verdict == "ok":
             continue
         out.append(f"{node.verdict:8} {node.label}  [{_tag(node)}]")
-        out.extend(f"           {r.verdict}: {r.text()}" for r in node.reasons)
+        out.extend(f"           {line}" for line in reason_lines(node))
     if strays:
         out.append(
             f"not made by the run (no record, named by no record), not counted: {', '.join(strays)}"

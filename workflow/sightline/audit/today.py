@@ -66,19 +66,26 @@ class Today:
         except Unavailable:
             return default
 
+    def session(self, session: str, session_file: str | None = None) -> Any:
+        """The session as discovery reads it today (:class:`~sightline.sessions.discovery.
+        Session`, its ``error`` set when its ``session.yaml`` is not usable)."""
+        from sightline.sessions.discovery import load_session
+
+        folder = Path(session_file).parent if session_file else None
+        if folder is None:
+            folder = Path(self.path_of("raw_dir", "raw")) / session
+        return load_session(folder, self.schema("session.schema.yaml"))
+
     def _view(self, session: str | None, session_file: str | None) -> dict[str, Any]:
         """The config as ``session`` sees it today (the config itself for ``None``)."""
         if session is None:
             return self.config
         if session not in self._views:
             from sightline.errors import SightlineError
-            from sightline.sessions.discovery import load_session, session_config
+            from sightline.sessions.discovery import session_config
 
-            folder = Path(session_file).parent if session_file else None
-            if folder is None:
-                folder = Path(self.path_of("raw_dir", "raw")) / session
             try:
-                found = load_session(folder, self.schema("session.schema.yaml"))
+                found = self.session(session, session_file)
                 if not found.ok:
                     raise Unavailable(found.error)
                 # sessions with the same params: (most have none) see the same config
