@@ -68,6 +68,10 @@ def _copy_sources(sources: list[Node], raw_dir: str, there: Path) -> list[str]:
     return problems
 
 
+def _n(n: int, word: str) -> str:
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def _snakemake() -> list[str]:
     exe = Path(sys.executable).parent / "snakemake"
     return [str(exe)] if exe.exists() else [sys.executable, "-m", "snakemake"]
@@ -198,7 +202,8 @@ def rebuild(args: argparse.Namespace) -> int:
             return 2
         log = there / "rebuild.log"
         print(
-            f"rebuilding {path} ({len(artifacts)} artifacts from {len(sources)} sources) in {there}"
+            f"rebuilding {path} ({_n(len(artifacts), 'artifact')} from "
+            f"{_n(len(sources), 'source')}) in {there}"
         )
         env = {**os.environ, "PYTHONPATH": str(there / "workflow")}
         cmd = [*_snakemake(), path, "--cores", str(args.cores)]
@@ -223,7 +228,7 @@ def rebuild(args: argparse.Namespace) -> int:
             if status != "identical" or node.id == path:
                 print(f"{status:9} {node.id}  {detail}")
         print(
-            f"{len(artifacts)} artifacts: {counts['identical']} identical byte for byte, "
+            f"{_n(len(artifacts), 'artifact')}: {counts['identical']} identical byte for byte, "
             f"{counts['equal']} tables equal within tolerance, {counts['differs']} differ, "
             f"{counts['missing']} missing on one side"
         )
