@@ -227,7 +227,7 @@ calibration:                      # calibrate stage (report Section 4.1): per ob
     still_acc_std_mps2: 0.1       # still: moving std of |a| below this, m/s^2
 
 fusion:                           # fuse stage: orientation per sample (quaternion device->ENU, true north) and pointing angles
-  method: smoother                # report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS); default: the BROAD winner
+  method: smoother                # report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS) | vqf_offline | vqf (VQF offline / real-time; no covariance: pointing sigmas from pose.default_sigma_*); default: the BROAD winner
   default_pointing_axis: [0.0, 0.0, -1.0]  # device-frame pointing axis when session.yaml gives none (back camera), unit vector
   declination_fallback_deg: null  # declination when session.yaml has none and WMM cannot be used (no GPS or no date), deg east; null = error
   report_ekf:                     # the report's EKF
@@ -262,9 +262,18 @@ fusion:                           # fuse stage: orientation per sample (quaterni
     sigma_init_bias_rad_s: 0.02            # initial gyro-bias std, rad/s
     two_pass: true                         # second pass with the delay and disturbance mask found by the first, bool
     smooth: true                           # run the RTS backward pass (false: forward filter only), bool
+  vqf:                            # VQF (Laidig & Seel 2023, vqf package) for methods vqf_offline and vqf: its published defaults, not tuned
+    tau_acc_s: 3.0                         # time constant of the inclination correction, s
+    tau_mag_s: 9.0                         # time constant of the heading correction, s
+    mag_dist_rejection: true               # magnetic disturbance rejection, bool
+    rest_bias_estimation: true             # gyroscope bias estimation at rest, bool
+    motion_bias_estimation: true           # gyroscope bias estimation in motion, bool
 
-benchmarks:                       # reports/benchmarks/broad.{csv,html,png}
-  broad_dir: tests/data/broad     # folder whose *.mat BROAD trials are scored (shared/data/broad holds four)
+benchmarks:                       # reports/benchmarks/{broad,phone}.{csv,html,png} (docs/fusion.md)
+  broad_dir: tests/data/broad     # folder whose *.mat BROAD trials are scored (the two shipped ones; ../shared/data/broad holds the 12 training trials)
+  phone_dir: ../shared/data/phone_attitude  # smartphone benchmark in the upstream layout (Michel et al. 2017; 16 training trials there); no such folder: no phone benchmark, path
+  pointing_axis: [0.0, 0.0, -1.0] # device axis of the aiming columns (back camera), unit vector
+  aim_max_elevation_deg: 60.0     # aiming columns: samples whose true axis is within this of horizontal, deg
   methods: [report_ekf, smoother] # our methods scored, on the calibrate stage's output
   report_filters_variant: true    # also score report_ekf on the report's full pre-filtering (gyro high-pass on), bool
   declination_deg: 0.0            # BROAD's ENU frame is aligned with the local magnetic field, deg
@@ -272,3 +281,4 @@ benchmarks:                       # reports/benchmarks/broad.{csv,html,png}
     vqf_offline: true               # VQF offline filter, bool
     vqf_online: true                # VQF online filter, bool
     imufusion: true                 # imufusion AHRS, bool
+    phone_own: true                 # smartphone benchmark: the phone's own orientation as logged, bool

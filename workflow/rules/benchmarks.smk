@@ -1,5 +1,6 @@
-# Benchmarks: the fusion methods (and peer libraries, when installed) against BROAD's
-# optical ground truth, over every .mat trial in benchmarks.broad_dir.
+# Benchmarks: the fusion methods (and peer libraries, when installed) against optical ground
+# truth: BROAD (every .mat trial in benchmarks.broad_dir) and real smartphones (every trial of
+# the upstream checkout in benchmarks.phone_dir).
 from pathlib import Path
 
 from sightline.adapters import benchmarks as benchmarks_adapter
@@ -30,3 +31,36 @@ rule broad_benchmark:
 
 if BROAD_TRIALS:
     TARGETS.append(f"{BENCH_REPORTS}/broad.csv")
+
+
+def phone_trial_files():
+    """Every file the phone benchmark reads (none when phone_dir holds no trial)."""
+    from sightline.benchmarks.phone_layout import trial_inputs
+
+    root = Path(config["benchmarks"]["phone_dir"])
+    return trial_inputs(root) if root.is_dir() else []
+
+
+PHONE_FILES = phone_trial_files()
+
+
+rule phone_benchmark:
+    input:
+        trials=PHONE_FILES,
+    output:
+        csv=f"{BENCH_REPORTS}/phone.csv",
+        html=f"{BENCH_REPORTS}/phone.html",
+        png=f"{BENCH_REPORTS}/phone.png",
+    log:
+        f"{INTER}/logs/benchmarks/phone.log",
+    params:
+        benchmarks=config["benchmarks"],
+        fusion=config["fusion"],
+        calibration=config["calibration"],
+        code=code_of("sightline.adapters.benchmarks:run_phone"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
+
+if PHONE_FILES:
+    TARGETS.append(f"{BENCH_REPORTS}/phone.csv")

@@ -1415,13 +1415,17 @@ properties:
     - declination_fallback_deg
     - report_ekf
     - smoother
+    - vqf
     properties:
       method:
-        description: report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS)
-          (-)
+        description: 'report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS)
+          | vqf_offline | vqf (VQF''s offline / real-time estimator, no covariance: the pointing sigmas
+          are pose.default_sigma_*) (-)'
         enum:
         - report_ekf
         - smoother
+        - vqf_offline
+        - vqf
       default_pointing_axis:
         description: device-frame pointing axis when session.yaml gives none (unit vector)
         type: array
@@ -1619,12 +1623,43 @@ properties:
           smooth:
             description: 'run the RTS backward pass (false: forward filter only) (bool)'
             type: boolean
+      vqf:
+        description: VQF (vqf package), for methods vqf_offline and vqf
+        type: object
+        additionalProperties: false
+        required:
+        - tau_acc_s
+        - tau_mag_s
+        - mag_dist_rejection
+        - rest_bias_estimation
+        - motion_bias_estimation
+        properties:
+          tau_acc_s:
+            description: time constant of the inclination correction (s)
+            type: number
+            exclusiveMinimum: 0
+          tau_mag_s:
+            description: time constant of the heading correction (s)
+            type: number
+            exclusiveMinimum: 0
+          mag_dist_rejection:
+            description: magnetic disturbance rejection (bool)
+            type: boolean
+          rest_bias_estimation:
+            description: gyroscope bias estimation at rest (bool)
+            type: boolean
+          motion_bias_estimation:
+            description: gyroscope bias estimation in motion (bool)
+            type: boolean
   benchmarks:
-    description: 'The BROAD benchmark of the fusion methods: reports/benchmarks/.'
+    description: 'The fusion benchmarks (BROAD, real smartphones with optical truth): reports/benchmarks/.'
     type: object
     additionalProperties: false
     required:
     - broad_dir
+    - phone_dir
+    - pointing_axis
+    - aim_max_elevation_deg
     - methods
     - report_filters_variant
     - declination_deg
@@ -1634,6 +1669,23 @@ properties:
         description: folder whose *.mat BROAD trials are scored (path)
         type: string
         minLength: 1
+      phone_dir:
+        description: 'smartphone attitude benchmark in the upstream layout (Michel et al. 2017): every
+          listed trial with its files is scored; no such folder: no phone benchmark (path)'
+        type: string
+        minLength: 1
+      pointing_axis:
+        description: device axis of the aiming columns (back camera) (unit vector)
+        type: array
+        items:
+          type: number
+        minItems: 3
+        maxItems: 3
+      aim_max_elevation_deg:
+        description: 'aiming columns: samples whose true axis is within this of horizontal (deg)'
+        type: number
+        exclusiveMinimum: 0
+        maximum: 90
       methods:
         description: our methods scored, on the calibrate stage's output (-)
         type: array
@@ -1641,6 +1693,8 @@ properties:
           enum:
           - report_ekf
           - smoother
+          - vqf_offline
+          - vqf
         minItems: 1
         uniqueItems: true
       report_filters_variant:
@@ -1659,6 +1713,7 @@ properties:
         - vqf_offline
         - vqf_online
         - imufusion
+        - phone_own
         properties:
           vqf_offline:
             description: score VQF's offline filter (bool)
@@ -1668,4 +1723,7 @@ properties:
             type: boolean
           imufusion:
             description: score imufusion's AHRS (bool)
+            type: boolean
+          phone_own:
+            description: 'smartphone benchmark: score the phone''s own orientation (as logged) (bool)'
             type: boolean

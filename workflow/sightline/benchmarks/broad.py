@@ -28,8 +28,22 @@ from typing import Any
 
 import numpy as np
 
+from sightline.benchmarks.metrics import POINTING_COLUMNS, orientation_errors, pointing_errors
 from sightline.errors import SightlineError
 from sightline.quaternion import multiply
+
+__all__ = [
+    "PEERS",
+    "Trial",
+    "available_peers",
+    "load_trial",
+    "mean_rows",
+    "orientation_errors",
+    "pointing_errors",
+    "prepare_input",
+    "run_benchmark",
+    "run_ours",
+]
 
 
 @dataclass(frozen=True)
@@ -73,37 +87,6 @@ def load_trial(path: str | Path) -> Trial:
     )
 
 
-def orientation_errors(
-    q_est: np.ndarray, q_true: np.ndarray, movement: np.ndarray
-) -> dict[str, float]:
-    """BROAD's RMS errors (degrees) of ``q_est`` against ``q_true`` over ``movement``.
-
-    Returns ``total_rmse_deg``, ``heading_rmse_deg``, ``inclination_rmse_deg`` and ``n``
-    (samples scored).
-    """
-    q_true = np.asarray(q_true, float)
-    conj = q_true * np.array([1.0, -1.0, -1.0, -1.0])
-    e = multiply(np.asarray(q_est, float), conj)
-    ok = np.asarray(movement, bool) & np.isfinite(q_true).all(axis=1) & np.isfinite(e).all(axis=1)
-    if not ok.any():
-        raise SightlineError("no movement samples with finite truth to score")
-    ew, ez = e[ok, 0], e[ok, 3]
-    total = 2.0 * np.arccos(np.clip(np.abs(ew), 0.0, 1.0))
-    with np.errstate(divide="ignore"):
-        heading = 2.0 * np.arctan(np.abs(ez / ew))
-    inclination = 2.0 * np.arccos(np.clip(np.sqrt(ew**2 + ez**2), 0.0, 1.0))
-
-    def rms(x: np.ndarray) -> float:
-        return float(np.degrees(np.sqrt(np.mean(x**2))))
-
-    return {
-        "total_rmse_deg": rms(total),
-        "heading_rmse_deg": rms(heading),
-        "inclination_rmse_deg": rms(inclination),
-        "n": int(ok.sum()),
-    }
-
-
 # --------------------------------------------------------------------------- our methods
 def prepare_input(trial: Trial, calibration: Mapping[str, Any]) -> dict[str, np.ndarray]:
     """The calibrate stage on a trial (NaN fill, grid, filters, still-span gyro bias)."""
@@ -124,6 +107,21 @@ def prepare_input(trial: Trial, calibration: Mapping[str, Any]) -> dict[str, np.
     return {**cols, "still_span_s": applied["still_span_s"]}
 
 
+def fuse_timed(
+    x: Mapping[str, Any], method: str, fusion: Mapping[str, Any], declination_deg: float = 0.0
+) -> tuple[Any, float]:
+    """One of our methods on prepared input ``x`` (``t_s``, ``gyr``, ``acc``, ``mag``,
+    ``still_span_s``): the :class:`~sightline.fusion.FusionResult` and the seconds the whole
+    :func:`~sightline.fusion.fuse` call took."""
+    from sightline.fusion import fuse
+
+    params = {**fusion, "method": method}
+    still = tuple(x["still_span_s"]) if x.get("still_span_s") else None
+    t0 = time.perf_counter()
+    res = fuse(x["t_s"], x["gyr"], x["acc"], x["mag"], params, declination_deg, still)
+    return res, time.perf_counter() - t0
+
+
 def run_ours(
     trial: Trial,
     method: str,
@@ -132,37 +130,29 @@ def run_ours(
     declination_deg: float = 0.0,
 ) -> tuple[np.ndarray, float]:
     """Quaternions of one of our methods on a trial, and the seconds the fusion call took."""
-    from sightline.fusion import fuse
-
-    x = prepare_input(trial, calibration)
-    params = {**fusion, "method": method}
-    still = tuple(x["still_span_s"]) if x["still_span_s"] else None
-    t0 = time.perf_counter()
-    res = fuse(x["t_s"], x["gyr"], x["acc"], x["mag"], params, declination_deg, still)
-    return res.q, time.perf_counter() - t0
+    res, seconds = fuse_timed(prepare_input(trial, calibration), method, fusion, declination_deg)
+    return res.q, seconds
 
 
 # --------------------------------------------------------------------------- peers
-def _vqf_offline(trial: Trial) -> tuple[np.ndarray, float]:
-    from vqf import offlineVQF
-
-    t0 = time.perf_counter()
-    out = offlineVQF(trial.gyr, trial.acc, trial.mag, 1.0 / trial.fs_hz, None)
-    return np.asarray(out["quat9D"]), time.perf_counter() - t0
+Peer = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, float]]
 
 
-def _vqf_online(trial: Trial) -> tuple[np.ndarray, float]:
-    from vqf import VQF
+def _vqf_peer(offline: bool) -> Peer:
+    def run(t, gyr, acc, mag):
+        from sightline.fusion.vqf import run_vqf
 
-    t0 = time.perf_counter()
-    out = VQF(1.0 / trial.fs_hz).updateBatch(trial.gyr, trial.acc, trial.mag)
-    return np.asarray(out["quat9D"]), time.perf_counter() - t0
+        t0 = time.perf_counter()
+        q, *_ = run_vqf(t, gyr, acc, mag, offline, 0.0, None)  # VQF's defaults
+        return q, time.perf_counter() - t0
+
+    return run
 
 
 _NWU_TO_ENU = np.array([math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)])  # +90 deg about up
 
 
-def _imufusion(trial: Trial) -> tuple[np.ndarray, float]:
+def _imufusion(t, gyr, acc, mag) -> tuple[np.ndarray, float]:
     """imufusion's AHRS with default settings, sample by sample from Python.
 
     imufusion 1.3 reports the sensor orientation in its default North-West-Up frame; a fixed
@@ -170,12 +160,13 @@ def _imufusion(trial: Trial) -> tuple[np.ndarray, float]:
     """
     import imufusion
 
+    fs = 1.0 / float(np.median(np.diff(t)))
     ahrs = imufusion.Ahrs()
-    ahrs.set_settings(imufusion.AhrsSettings(sample_rate=trial.fs_hz))
-    ahrs.set_sample_period(1.0 / trial.fs_hz)
-    g = np.ascontiguousarray(np.degrees(trial.gyr))
-    a = np.ascontiguousarray(trial.acc / 9.80665)
-    m = np.ascontiguousarray(trial.mag)
+    ahrs.set_settings(imufusion.AhrsSettings(sample_rate=fs))
+    ahrs.set_sample_period(1.0 / fs)
+    g = np.ascontiguousarray(np.degrees(gyr))
+    a = np.ascontiguousarray(acc / 9.80665)
+    m = np.ascontiguousarray(mag)
     q = np.empty((len(g), 4))
     t0 = time.perf_counter()
     for k in range(len(g)):
@@ -185,11 +176,18 @@ def _imufusion(trial: Trial) -> tuple[np.ndarray, float]:
     return multiply(_NWU_TO_ENU, q), elapsed
 
 
-PEERS: dict[str, tuple[str, Callable[[Trial], tuple[np.ndarray, float]]]] = {
-    "vqf_offline": ("vqf", _vqf_offline),
-    "vqf_online": ("vqf", _vqf_online),
+#: Peer libraries at their defaults: name -> (module, fn(t_s, gyr, acc, mag) -> (q, seconds)).
+#: Their heading refers to magnetic north.
+PEERS: dict[str, tuple[str, Peer]] = {
+    "vqf_offline": ("vqf", _vqf_peer(True)),
+    "vqf_online": ("vqf", _vqf_peer(False)),
     "imufusion": ("imufusion", _imufusion),
 }
+
+
+def run_peer(trial: Trial, peer: str) -> tuple[np.ndarray, float]:
+    """A peer on a BROAD trial's raw streams."""
+    return PEERS[peer][1](trial.t_s, trial.gyr, trial.acc, trial.mag)
 
 
 def available_peers(enabled: Mapping[str, bool]) -> list[str]:
@@ -203,7 +201,7 @@ def available_peers(enabled: Mapping[str, bool]) -> list[str]:
     ]
 
 
-def _warm_up(methods: Sequence[str], fusion, calibration) -> None:
+def warm_up(methods: Sequence[str], fusion: Mapping[str, Any]) -> None:
     """Compile / load the numba kernels on a short synthetic record before timing."""
     from sightline.fusion import fuse
 
@@ -225,11 +223,14 @@ def run_benchmark(
     report_filters_variant: bool = True,
     declination_deg: float = 0.0,
     log: Callable[[str], None] = lambda s: None,
+    pointing_axis: Sequence[float] = (0.0, 0.0, -1.0),
+    aim_max_elevation_deg: float = 60.0,
 ) -> list[dict[str, Any]]:
     """Score every method and peer on every trial; one row per (trial, method).
 
     ``report_filters_variant`` adds ``report_ekf_report_filters``: the report's EKF on the
-    report's full pre-filtering (the 0.001 Hz gyroscope high-pass enabled).
+    report's full pre-filtering (the 0.001 Hz gyroscope high-pass enabled). The pointing
+    columns are those of the device ``pointing_axis`` (:func:`pointing_errors`).
     """
     runs: list[tuple[str, str, Mapping[str, Any]]] = [(m, m, calibration) for m in methods]
     if report_filters_variant and "report_ekf" in methods:
@@ -237,21 +238,22 @@ def run_benchmark(
         cal["lowpass"] = {**cal["lowpass"], "enabled": True}
         cal["highpass_gyro"] = {**cal["highpass_gyro"], "enabled": True}
         runs.append(("report_ekf_report_filters", "report_ekf", cal))
-    _warm_up(methods, fusion, calibration)
+    warm_up(methods, fusion)
     rows = []
     for path in paths:
         trial = load_trial(path)
         n = len(trial.t_s)
-        for name, method, cal in runs:
-            q, sec = run_ours(trial, method, fusion, cal, declination_deg)
+        results = [
+            (name, *run_ours(trial, method, fusion, cal, declination_deg))
+            for name, method, cal in runs
+        ] + [(peer, *run_peer(trial, peer)) for peer in peers]
+        for name, q, sec in results:
             err = orientation_errors(q, trial.q_true, trial.movement)
-            rows.append(_row(trial.name, name, err, n, sec))
+            aim = pointing_errors(
+                q, trial.q_true, trial.movement, pointing_axis, aim_max_elevation_deg
+            )
+            rows.append(_row(trial.name, name, {**err, **aim}, n, sec))
             log(f"{trial.name} {name}: {err['total_rmse_deg']:.3f} deg, {n / sec:.3g} samples/s")
-        for peer in peers:
-            q, sec = PEERS[peer][1](trial)
-            err = orientation_errors(q, trial.q_true, trial.movement)
-            rows.append(_row(trial.name, peer, err, n, sec))
-            log(f"{trial.name} {peer}: {err['total_rmse_deg']:.3f} deg, {n / sec:.3g} samples/s")
     return rows
 
 
@@ -264,28 +266,32 @@ def _row(
         "total_rmse_deg": err["total_rmse_deg"],
         "heading_rmse_deg": err["heading_rmse_deg"],
         "inclination_rmse_deg": err["inclination_rmse_deg"],
+        **{k: err.get(k, math.nan) for k in POINTING_COLUMNS},
         "samples_per_s": n / seconds if seconds > 0 else math.inf,
     }
 
 
-def mean_rows(rows: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """One ``trial = "mean"`` row per method (means over the trials, in the order met)."""
+#: The numeric columns averaged by :func:`mean_rows`.
+MEAN_COLUMNS = (
+    "total_rmse_deg",
+    "heading_rmse_deg",
+    "inclination_rmse_deg",
+    *POINTING_COLUMNS,
+    "samples_per_s",
+)
+
+
+def mean_rows(
+    rows: Sequence[Mapping[str, Any]], label: str = "mean", columns: Sequence[str] = MEAN_COLUMNS
+) -> list[dict[str, Any]]:
+    """One ``trial = label`` row per method: the means over the trials (in the order met) of
+    ``columns``, NaN-skipping for the pointing columns (trials without aiming samples)."""
     out = []
     for method in dict.fromkeys(r["method"] for r in rows):
         sel = [r for r in rows if r["method"] == method]
-        out.append(
-            {
-                "trial": "mean",
-                "method": method,
-                **{
-                    k: float(np.mean([r[k] for r in sel]))
-                    for k in (
-                        "total_rmse_deg",
-                        "heading_rmse_deg",
-                        "inclination_rmse_deg",
-                        "samples_per_s",
-                    )
-                },
-            }
-        )
+        row: dict[str, Any] = {"trial": label, "method": method}
+        for k in columns:
+            vals = np.array([r.get(k, math.nan) for r in sel], float)
+            row[k] = float(np.nanmean(vals)) if np.isfinite(vals).any() else math.nan
+        out.append(row)
     return out

@@ -15,7 +15,7 @@ import numpy as np
 
 from sightline.errors import ConfigError
 
-METHODS = ("report_ekf", "smoother")
+METHODS = ("report_ekf", "smoother", "vqf_offline", "vqf")
 
 
 @dataclass
@@ -81,7 +81,7 @@ def fuse(
     acc, mag : ndarray (N, 3)
         Specific force (m/s^2), magnetic field (uT).
     params : mapping
-        The ``fusion`` config section (``method``, ``report_ekf``, ``smoother``).
+        The ``fusion`` config section (``method``, ``report_ekf``, ``smoother``, ``vqf``).
     declination_deg : float
         Magnetic declination (degrees east); the output refers to true north.
     still_span_s : (float, float), optional
@@ -130,6 +130,15 @@ def fuse(
         res = run_smoother(t_s, g, acc, mag, sp, declination_deg)
         info = {"method": method, **res.info}
         return FusionResult(res.q, res.cov, res.flags & 1 > 0, res.flags & 2 > 0, info)
+    if method in ("vqf_offline", "vqf"):
+        from sightline.fusion.vqf import run_vqf
+
+        q, acc_used, mag_used, vinfo = run_vqf(
+            t_s, g, acc, mag, method == "vqf_offline", declination_deg, params.get("vqf")
+        )
+        cov = np.full((len(t_s), 3, 3), np.nan)
+        info = {"method": method, "gyro_used": has_gyro, **vinfo}
+        return FusionResult(q, cov, acc_used, mag_used, info)
     raise ConfigError(f"config fusion.method: expected one of {list(METHODS)}, got {method!r}")
 
 

@@ -10,7 +10,7 @@ from sightline.settings.base import Section, setting
 POS = {"exclusiveMinimum": 0}
 NONNEG = {"minimum": 0}
 SIGMA3 = tuple[float, float, float]
-Method = Literal["report_ekf", "smoother"]
+Method = Literal["report_ekf", "smoother", "vqf_offline", "vqf"]
 
 
 @dataclass(frozen=True)
@@ -138,6 +138,17 @@ class Smoother(Section):
 
 
 @dataclass(frozen=True)
+class Vqf(Section):
+    """``fusion.vqf``: VQF (Laidig & Seel 2023) through the ``vqf`` package (its defaults)."""
+
+    tau_acc_s: float = setting(3.0, "s", "time constant of the inclination correction", **POS)
+    tau_mag_s: float = setting(9.0, "s", "time constant of the heading correction", **POS)
+    mag_dist_rejection: bool = setting(True, "bool", "magnetic disturbance rejection")
+    rest_bias_estimation: bool = setting(True, "bool", "gyroscope bias estimation at rest")
+    motion_bias_estimation: bool = setting(True, "bool", "gyroscope bias estimation in motion")
+
+
+@dataclass(frozen=True)
 class Fusion(Section):
     """``fusion``: orientation per sample (device -> ENU, true north) and pointing angles."""
 
@@ -148,7 +159,9 @@ class Fusion(Section):
     method: Method = setting(
         "smoother",
         "-",
-        "report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS)",
+        "report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS) | "
+        "vqf_offline | vqf (VQF's offline / real-time estimator, no covariance: the pointing "
+        "sigmas are pose.default_sigma_*)",
     )
     default_pointing_axis: SIGMA3 = setting(
         (0.0, 0.0, -1.0), "unit vector", "device-frame pointing axis when session.yaml gives none"
@@ -165,6 +178,7 @@ class Fusion(Section):
     smoother: Smoother = setting(
         Smoother, "", "error-state Kalman filter with gyro-bias states, forward + RTS backward"
     )
+    vqf: Vqf = setting(Vqf, "", "VQF (vqf package), for methods vqf_offline and vqf")
 
 
 @dataclass(frozen=True)
@@ -174,15 +188,37 @@ class Peers(Section):
     vqf_offline: bool = setting(True, "bool", "score VQF's offline filter")
     vqf_online: bool = setting(True, "bool", "score VQF's online filter")
     imufusion: bool = setting(True, "bool", "score imufusion's AHRS")
+    phone_own: bool = setting(
+        True, "bool", "smartphone benchmark: score the phone's own orientation (as logged)"
+    )
 
 
 @dataclass(frozen=True)
 class Benchmarks(Section):
     """``benchmarks``: reports/benchmarks/broad.{csv,html,png}."""
 
-    DESCRIPTION = "The BROAD benchmark of the fusion methods: reports/benchmarks/."
+    DESCRIPTION = (
+        "The fusion benchmarks (BROAD, real smartphones with optical truth): reports/benchmarks/."
+    )
     broad_dir: str = setting(
         "tests/data/broad", "path", "folder whose *.mat BROAD trials are scored", minLength=1
+    )
+    phone_dir: str = setting(
+        "../shared/data/phone_attitude",
+        "path",
+        "smartphone attitude benchmark in the upstream layout (Michel et al. 2017): every "
+        "listed trial with its files is scored; no such folder: no phone benchmark",
+        minLength=1,
+    )
+    pointing_axis: SIGMA3 = setting(
+        (0.0, 0.0, -1.0), "unit vector", "device axis of the aiming columns (back camera)"
+    )
+    aim_max_elevation_deg: float = setting(
+        60.0,
+        "deg",
+        "aiming columns: samples whose true axis is within this of horizontal",
+        exclusiveMinimum=0,
+        maximum=90,
     )
     methods: tuple[Method, ...] = setting(
         ("report_ekf", "smoother"),
