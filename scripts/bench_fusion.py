@@ -27,7 +27,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from sightline.benchmarks.broad import PEERS, available_peers, load_trial  # noqa: E402
+from sightline.benchmarks.broad import PEERS, available_peers, load_trial, run_peer  # noqa: E402
 from sightline.fusion.report_ekf import EkfNoise, ekf_kernel, run_report_ekf  # noqa: E402
 from sightline.fusion.smoother import (  # noqa: E402
     _PACK,
@@ -157,8 +157,7 @@ def main() -> int:
     rates["smoother"] = best_rate(lambda: run_smoother(t, g, a, m, sp), n, args.repeats)
 
     for peer in available_peers({name: True for name in PEERS}):
-        fn = PEERS[peer][1]
-        rates[peer] = best_rate(lambda fn=fn: fn(tr), n, args.repeats)
+        rates[peer] = best_rate(lambda peer=peer: run_peer(tr, peer), n, args.repeats)
 
     print(f"{tr.name}: {n} samples at {tr.fs_hz:.1f} Hz, best of {args.repeats}")
     print(f"{'method':22s} {'samples/s (wall)':>18s} {'samples/s (CPU)':>18s}")

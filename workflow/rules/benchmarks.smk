@@ -4,6 +4,7 @@
 from pathlib import Path
 
 from sightline.adapters import benchmarks as benchmarks_adapter
+from sightline.benchmarks.phone_layout import trial_inputs
 
 BROAD_TRIALS = sorted(
     str(p) for p in Path(config["benchmarks"]["broad_dir"]).glob("*.mat")
@@ -33,15 +34,9 @@ if BROAD_TRIALS:
     TARGETS.append(f"{BENCH_REPORTS}/broad.csv")
 
 
-def phone_trial_files():
-    """Every file the phone benchmark reads (none when phone_dir holds no trial)."""
-    from sightline.benchmarks.phone_layout import trial_inputs
-
-    root = Path(config["benchmarks"]["phone_dir"])
-    return trial_inputs(root) if root.is_dir() else []
-
-
-PHONE_FILES = phone_trial_files()
+PHONE_DIR = Path(config["benchmarks"]["phone_dir"])
+# every file the phone benchmark reads (standard-library listing; none without the folder)
+PHONE_FILES = trial_inputs(PHONE_DIR) if PHONE_DIR.is_dir() else []
 
 
 rule phone_benchmark:
