@@ -27,6 +27,15 @@ def copy_repo(work: Path, sessions: list[str]) -> None:
         shutil.copytree(REPO_ROOT / "raw" / s, work / "raw" / s)
 
 
+def report_outputs(folder: Path, stem: str):
+    """The ``output`` namespace of a report rule: ``csv``, ``html``, ``png`` named ``stem``."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(
+        **{ext: str(Path(folder) / f"{stem}.{ext}") for ext in ("csv", "html", "png")}
+    )
+
+
 def tiny_studies() -> dict:
     """The ``studies`` config section at test size (a few hundred draws, coarse grids)."""
     full = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())

@@ -10,6 +10,7 @@ import polars as pl
 import pytest
 import yaml
 from scipy.io import savemat
+from support import report_outputs
 
 from sightline.adapters import benchmarks as broad_adapter
 from sightline.benchmarks.broad import load_trial, orientation_errors, run_ours
@@ -87,11 +88,7 @@ def test_benchmark_report_files(trial_paths, tmp_path, config):
         **config["benchmarks"],
         "peers": {"vqf_offline": True, "vqf_online": False, "imufusion": False},
     }
-    out = SimpleNamespace(
-        csv=str(tmp_path / "broad.csv"),
-        html=str(tmp_path / "broad.html"),
-        png=str(tmp_path / "broad.png"),
-    )
+    out = report_outputs(tmp_path, "broad")
     params = SimpleNamespace(
         benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"]
     )

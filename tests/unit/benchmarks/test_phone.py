@@ -15,6 +15,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
+from support import report_outputs
 
 from sightline.benchmarks import phone
 from sightline.benchmarks.metrics import pointing_errors, truth_at
@@ -175,11 +176,7 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
         "phone_dir": str(root),
         "peers": {"vqf_offline": True, "vqf_online": False, "imufusion": False, "phone_own": True},
     }
-    out = SimpleNamespace(
-        csv=str(tmp_path / "phone.csv"),
-        html=str(tmp_path / "phone.html"),
-        png=str(tmp_path / "phone.png"),
-    )
+    out = report_outputs(tmp_path, "phone")
     params = SimpleNamespace(
         benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"]
     )
