@@ -43,7 +43,7 @@ rule phone_benchmark:
     input:
         trials=PHONE_FILES,
     output:
-        csv=f"{BENCH_REPORTS}/phone.csv",
+        **with_record(csv=f"{BENCH_REPORTS}/phone.csv"),
         html=f"{BENCH_REPORTS}/phone.html",
         png=f"{BENCH_REPORTS}/phone.png",
     log:
