@@ -1,8 +1,10 @@
-# Benchmarks: the fusion methods (and peer libraries, when installed) against BROAD's
-# optical ground truth, over every .mat trial in benchmarks.broad_dir.
+# Benchmarks: the fusion methods (and peer libraries, when installed) against optical ground
+# truth: BROAD (every .mat trial in benchmarks.broad_dir) and real smartphones (every trial of
+# the upstream checkout in benchmarks.phone_dir).
 from pathlib import Path
 
 from sightline.adapters import benchmarks as benchmarks_adapter
+from sightline.benchmarks.phone_layout import trial_inputs
 
 BROAD_TRIALS = sorted(
     str(p) for p in Path(config["benchmarks"]["broad_dir"]).glob("*.mat")
@@ -30,3 +32,30 @@ rule broad_benchmark:
 
 if BROAD_TRIALS:
     TARGETS.append(f"{BENCH_REPORTS}/broad.csv")
+
+
+PHONE_DIR = Path(config["benchmarks"]["phone_dir"])
+# every file the phone benchmark reads (standard-library listing; none without the folder)
+PHONE_FILES = trial_inputs(PHONE_DIR) if PHONE_DIR.is_dir() else []
+
+
+rule phone_benchmark:
+    input:
+        trials=PHONE_FILES,
+    output:
+        **with_record(csv=f"{BENCH_REPORTS}/phone.csv"),
+        html=f"{BENCH_REPORTS}/phone.html",
+        png=f"{BENCH_REPORTS}/phone.png",
+    log:
+        f"{INTER}/logs/benchmarks/phone.log",
+    params:
+        benchmarks=config["benchmarks"],
+        fusion=config["fusion"],
+        calibration=config["calibration"],
+        code=code_of("sightline.adapters.benchmarks:run_phone"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
+
+if PHONE_FILES:
+    TARGETS.append(f"{BENCH_REPORTS}/phone.csv")
