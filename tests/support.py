@@ -9,6 +9,8 @@ from pathlib import Path
 
 import yaml
 
+from sightline.workcopy import copy_pipeline
+
 #: Root of the repository (the folder holding the Snakefile).
 REPO_ROOT = Path(__file__).resolve().parents[1]
 #: Test data (``tests/data``: small real and synthetic logs, BROAD excerpts).
@@ -18,18 +20,11 @@ TEST_DATA = REPO_ROOT / "tests" / "data"
 def copy_repo(work: Path, sessions: list[str]) -> None:
     """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions.
 
-    The package's ``__pycache__`` folders are copied too, modification times kept: they hold
-    the compiled numba kernels (``*.nbi``, ``*.nbc``), which numba loads in the copy as long as
-    the source file's size and time stamp match, so a copy that runs its own package (a code-edit
-    test) does not compile every kernel again. A kernel whose source differs is recompiled.
+    The compiled numba kernels are copied too (``keep_caches``), so that a copy that runs its
+    own package (a code-edit test) does not compile every kernel again.
     """
     work.mkdir(parents=True)
-    for item in ("Snakefile", "config", "profiles", "workflow", "data"):
-        src = REPO_ROOT / item
-        if src.is_dir():
-            shutil.copytree(src, work / item)
-        else:
-            shutil.copy2(src, work / item)
+    copy_pipeline(REPO_ROOT, work, keep_caches=True)
     for s in sessions:
         shutil.copytree(REPO_ROOT / "raw" / s, work / "raw" / s)
 
@@ -47,6 +42,15 @@ def planned_jobs(output: str) -> list[tuple[str, str]]:
             w = re.search(r"wildcards: (.*)", block)
             jobs.append((m.group(1), w.group(1) if w else ""))
     return jobs
+
+
+def report_outputs(folder: Path, stem: str):
+    """The ``output`` namespace of a report rule: ``csv``, ``html``, ``png`` named ``stem``."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(
+        **{ext: str(Path(folder) / f"{stem}.{ext}") for ext in ("csv", "html", "png")}
+    )
 
 
 def tiny_studies() -> dict:
