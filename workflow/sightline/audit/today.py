@@ -51,12 +51,11 @@ class Today:
         return data
 
     def schema(self, name: str) -> dict[str, Any]:
-        """A schema of ``workflow/schemas`` (parsed once, with libyaml when there is one)."""
+        """A schema of ``workflow/schemas`` (parsed once: JSON, or YAML with libyaml)."""
         if name not in self._schemas:
-            from sightline.sessions.discovery import SCHEMA_DIR
+            from sightline.sessions.discovery import load_schema
 
-            loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
-            self._schemas[name] = yaml.load((SCHEMA_DIR / name).read_text(), Loader=loader)
+            self._schemas[name] = load_schema(name)
         return self._schemas[name]
 
     def path_of(self, key: str, default: str) -> str:
@@ -91,7 +90,7 @@ class Today:
                 # sessions with the same params: (most have none) see the same config
                 key = json.dumps(found.spec.get("params") or {}, sort_keys=True, default=str)
                 if key not in self._merged:
-                    schema = self.schema("config.schema.yaml")
+                    schema = self.schema("config.schema.json")
                     self._merged[key] = session_config(self.config, found, schema)
                 view = self._merged[key]
             except (SightlineError, OSError) as exc:
