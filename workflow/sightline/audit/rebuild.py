@@ -3,7 +3,8 @@ code, in a temporary folder, and compare what comes out with the files here.
 
 The lineage of PATH (its records, down to the raw logs) names the sources: the session folders
 under ``raw/`` are copied whole (logs and ``session.yaml``), every other source file (data,
-benchmark files) to the same relative path, with the workflow (``Snakefile``, ``workflow/``,
+benchmark files) to the same relative path (a file outside the working folder, ``../x``, is
+linked at the same place relative to the copy), with the workflow (``Snakefile``, ``workflow/``,
 ``config/``, ``data/``, ``profiles/``: today's config and code). Snakemake then builds PATH
 there from nothing. Each artifact of the lineage is compared with its rebuilt twin:
 
@@ -27,7 +28,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 from typing import Any
 
 from sightline import records as rc
@@ -47,13 +48,25 @@ def _copy_workflow(here: Path, there: Path, configfile: Path) -> None:
         shutil.copy2(here / configfile, there / configfile)
 
 
+def _depth_outside(sources: list[Node]) -> int:
+    """How many folders above the working folder the sources reach (``../`` prefixes)."""
+    depth = 0
+    for node in sources:
+        parts = PurePosixPath(node.id).parts
+        depth = max(depth, next((i for i, p in enumerate(parts) if p != ".."), len(parts)))
+    return depth
+
+
 def _copy_sources(sources: list[Node], raw_dir: str, there: Path) -> list[str]:
-    """Copy the sources; returns those that cannot be placed (outside the working folder)."""
+    """Copy the sources into ``there`` at their relative paths: the session folders under
+    ``raw/`` whole, every other file as itself; a file outside the working folder (a
+    benchmark folder named ``../...`` in the config) is linked at its place beside ``there``
+    (read only). Returns the sources that cannot be placed (absolute paths)."""
     problems = []
     raw = rc.relative(raw_dir).rstrip("/") + "/"
     for node in sources:
         path = node.id
-        if path.startswith("../") or os.path.isabs(path):
+        if os.path.isabs(path):
             problems.append(path)
             continue
         if path.startswith(raw):
@@ -61,9 +74,13 @@ def _copy_sources(sources: list[Node], raw_dir: str, there: Path) -> list[str]:
             if not (there / raw / session).exists() and Path(raw, session).is_dir():
                 shutil.copytree(Path(raw, session), there / raw / session)
             continue
-        target = there / path
-        if node.exists and not target.exists():
-            target.parent.mkdir(parents=True, exist_ok=True)
+        target = Path(os.path.normpath(there / path))
+        if not node.exists or target.exists():
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if path.startswith("../"):
+            target.symlink_to(Path(path).resolve())
+        else:
             shutil.copy2(path, target)
     return problems
 
@@ -190,13 +207,16 @@ def rebuild(args: argparse.Namespace) -> int:
     nodes = lineage.reachable()
     artifacts = [n for n in nodes if n.kind == "artifact"]
     sources = [n for n in nodes if n.kind == "source"]
-    there = Path(tempfile.mkdtemp(prefix="sightline-rebuild-"))
+    top = Path(tempfile.mkdtemp(prefix="sightline-rebuild-"))
+    # the copy sits deep enough in the temporary folder for sources named ../x to fit
+    there = top.joinpath(*["up"] * _depth_outside(sources), "work")
+    there.mkdir(parents=True)
     try:
         _copy_workflow(Path("."), there, args.configfile)
         outside = _copy_sources(sources, today.path_of("raw_dir", "raw"), there)
         if outside:
             print(
-                f"sightline audit: sources outside this folder cannot be copied: {outside}",
+                f"sightline audit: sources with absolute paths cannot be copied: {outside}",
                 file=sys.stderr,
             )
             return 2
@@ -237,4 +257,4 @@ def rebuild(args: argparse.Namespace) -> int:
         if args.keep:
             print(f"kept {there}")
         else:
-            shutil.rmtree(there, ignore_errors=True)
+            shutil.rmtree(top, ignore_errors=True)
