@@ -7,16 +7,21 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= all
 
-.PHONY: all env run report test lint format dryrun bench clean-outputs regenerate-raw
+.PHONY: all env env-cluster run run-slurm report test test-slurm lint format dryrun bench clean-outputs regenerate-raw
 
 all: run
 
 $(BIN)/snakemake: uv.lock pyproject.toml
 	@$(PYTHON) -m uv --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet uv
-	$(PYTHON) -m uv sync --frozen --python $(PYTHON)
+	$(PYTHON) -m uv sync --frozen --compile-bytecode --python $(PYTHON)
+	@$(BIN)/python -m compileall -q workflow/sightline
 	@touch $@
 
 env: $(BIN)/snakemake
+
+# the environment plus the SLURM executor plugin (the optional dependency group `cluster`)
+env-cluster: env
+	$(PYTHON) -m uv sync --frozen --compile-bytecode --python $(PYTHON) --extra cluster
 
 run: env
 	$(BIN)/sightline run --cores $(CORES)
@@ -29,7 +34,16 @@ dryrun: env
 	$(BIN)/sightline run --cores $(CORES) --dry-run
 
 test: env
-	$(BIN)/python -m pytest -n 2 --dist loadgroup
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster"
+
+# the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
+# slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)
+test-slurm: env-cluster
+	$(BIN)/python -m pytest -p no:xdist -m cluster tests/cluster -v
+
+# the whole pipeline on a SLURM cluster, through profiles/slurm (docs/cluster.md)
+run-slurm: env-cluster
+	$(BIN)/sightline run --profile profiles/slurm
 
 lint: env
 	$(BIN)/ruff check workflow tests scripts

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 import shutil
 from pathlib import Path
 
@@ -17,11 +18,30 @@ TEST_DATA = REPO_ROOT / "tests" / "data"
 
 
 def copy_repo(work: Path, sessions: list[str]) -> None:
-    """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions."""
+    """A working copy of the pipeline in ``work`` with only the named ``raw/`` sessions.
+
+    The compiled numba kernels are copied too (``keep_caches``), so that a copy that runs its
+    own package (a code-edit test) does not compile every kernel again.
+    """
     work.mkdir(parents=True)
-    copy_pipeline(REPO_ROOT, work)
+    copy_pipeline(REPO_ROOT, work, keep_caches=True)
     for s in sessions:
         shutil.copytree(REPO_ROOT / "raw" / s, work / "raw" / s)
+
+
+def planned_jobs(output: str) -> list[tuple[str, str]]:
+    """(rule, wildcards text) of every job a Snakemake (dry-)run log announces, in order.
+
+    A dry run shows the jobs of a group (the stages of one session share one) indented under a
+    ``Group job`` heading; a local run announces each job on its own (groups are inactive).
+    """
+    jobs = []
+    for block in re.split(r"\n(?=[ \t]*(?:local)?rule \w+:)", output):
+        m = re.match(r"[ \t]*(?:local)?rule (\w+):", block)
+        if m:
+            w = re.search(r"wildcards: (.*)", block)
+            jobs.append((m.group(1), w.group(1) if w else ""))
+    return jobs
 
 
 def report_outputs(folder: Path, stem: str):

@@ -3,7 +3,7 @@
 # the upstream checkout in benchmarks.phone_dir).
 from pathlib import Path
 
-from sightline.adapters import benchmarks as benchmarks_adapter
+# light at parse time: the trial layout is read with the standard library only
 from sightline.benchmarks.phone_layout import trial_inputs
 
 BROAD_TRIALS = sorted(
@@ -21,6 +21,10 @@ rule broad_benchmark:
         png=f"{BENCH_REPORTS}/broad.png",
     log:
         f"{INTER}/logs/benchmarks/broad.log",
+    threads: 1
+    resources:
+        mem_mb=1500,
+        runtime=60,
     params:
         benchmarks=config["benchmarks"],
         fusion=config["fusion"],
@@ -48,6 +52,10 @@ rule phone_benchmark:
         png=f"{BENCH_REPORTS}/phone.png",
     log:
         f"{INTER}/logs/benchmarks/phone.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=60,
     params:
         benchmarks=config["benchmarks"],
         fusion=config["fusion"],

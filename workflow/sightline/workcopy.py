@@ -10,14 +10,21 @@ from pathlib import Path
 PIPELINE_ITEMS = ("Snakefile", "config", "profiles", "workflow", "data")
 
 
-def copy_pipeline(src: str | Path, dest: str | Path) -> Path:
-    """Copy :data:`PIPELINE_ITEMS` from ``src`` to ``dest`` (created), caches left out."""
+def copy_pipeline(src: str | Path, dest: str | Path, keep_caches: bool = False) -> Path:
+    """Copy :data:`PIPELINE_ITEMS` from ``src`` to ``dest`` (created).
+
+    ``__pycache__`` folders are left out unless ``keep_caches``: they hold the compiled numba
+    kernels (``*.nbi``, ``*.nbc``), which numba loads in the copy when the source file's size and
+    time stamp match (``copytree`` keeps them), so a copy that runs its own package does not
+    compile every kernel again; a kernel whose source differs is compiled afresh.
+    """
     src, dest = Path(src), Path(dest)
     dest.mkdir(parents=True, exist_ok=True)
+    ignore = None if keep_caches else shutil.ignore_patterns("__pycache__")
     for item in PIPELINE_ITEMS:
         path = src / item
         if path.is_dir():
-            shutil.copytree(path, dest / item, ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.copytree(path, dest / item, ignore=ignore)
         elif path.is_file():
             shutil.copy2(path, dest / item)
     return dest

@@ -35,11 +35,6 @@ def _paper_values(path: str | Path) -> dict[str, Any]:
     return yaml.safe_load(Path(path).read_text()) or {}
 
 
-def gps_static_paper(session: Any, paper_values_path: str | Path) -> dict[str, Any] | None:
-    """The report's values for a gps_static session (its ``paper_ref``), or None."""
-    return fs.gps_static_entry(_paper_values(paper_values_path), session.spec.get("paper_ref"))
-
-
 def _write_page(path: str, page: pages.Page, image: str) -> None:
     write_html_page(path, page.title, page.tables, page.notes, [relpath(image, path)])
 
