@@ -14,9 +14,11 @@ zero_error:
   max_forms_diff_m: 1.0e-9        # acceptance bound on |law-of-sines - linear-solve| 2-D solution, m
 
 studies:                          # Monte Carlo studies of report Chapter 5 (+ CRLB / efficiency)
+  chunks: 1                       # jobs each Monte Carlo study's draws are split into (whole blocks; results identical for any count), count
   mc2d_static:                    # Section 5.1.1, Figures 5-1..5-9
     seed: 5011                    # numpy Generator seed (fixed before any result was seen)
     iterations: 25000             # Monte Carlo draws per scenario
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     target_m: [200.0, 200.0]      # true target (east, north), m
     observer_a_m: [100.0, 200.0]  # observer A position, m
     heading_a_deg: 90.0           # A's heading, deg clockwise from +y (north)
@@ -30,6 +32,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   mc2d_distance:                  # Section 5.1.2, Figures 5-10..5-16
     seed: 5012                    # numpy Generator seed
     iterations: 25000             # draws per (run, distance)
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     target_m: [200.0, 200.0]      # true target, m
     observer_b_m: [450.0, 450.0]  # observer B (fixed), m
     heading_a_deg: 90.0           # A's heading, deg clockwise from +y
@@ -54,6 +57,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   angle_sweep_2d:                 # Section 5.1.3, Appendix C, Figures 5-17..5-22
     seed: 5013                    # numpy Generator seed
     iterations: 25000             # draws per (distance, angle, variant)
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     target_m: [200.0, 200.0]      # true target, m
     observer_a_bearing_deg: 270.0 # direction of A seen from the target (B is rotated by the angle), deg
     angle_start_deg: 20.0         # first angle between observers, deg
@@ -69,6 +73,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   mc3d_static:                    # Section 5.2.1, Figure 5-25
     seed: 5021                    # numpy Generator seed
     iterations: 25000             # draws per scenario
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     sigma_position_m: [2.5, 2.5, 5.0]  # position noise (x, y, z), m
     sigma_yaw_deg: 2.5            # yaw (azimuth) noise, deg
     sigma_pitch_deg: 2.5          # pitch (elevation) noise, deg
@@ -80,6 +85,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   mc3d_noise_sweep:               # Section 5.2.2, Figures 5-43..5-54 (only A noisy)
     seed: 5022                    # numpy Generator seed
     iterations: 25000             # draws per noise level
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     observer_a: [0.0, 0.0, 0.0, 45.0, 0.0]    # [x_m, y_m, z_m, yaw_deg, pitch_deg]
     observer_b: [100.0, 0.0, 0.0, -45.0, 0.0] # [x_m, y_m, z_m, yaw_deg, pitch_deg]
     level_start: 0.0              # first noise level (m for positions, deg for angles)
@@ -89,6 +95,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   mc3d_moving:                    # Section 5.2.3, Figures 5-55..5-62
     seed: 5023                    # numpy Generator seed
     iterations: 25000             # draws per (radius, angle, variant)
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     target_m: [200.0, 200.0, 0.0] # true target, m
     centre_bearing_deg: 270.0     # observers sit symmetric about this direction from the target, deg
     radius_start_m: 50.0          # first circle radius, m
@@ -103,6 +110,7 @@ studies:                          # Monte Carlo studies of report Chapter 5 (+ C
   efficiency:                     # beyond the report: weighted LS against the Cramer-Rao bound
     seed: 5031                    # numpy Generator seed
     iterations: 25000             # draws per configuration
+    block_draws: 1000             # draws per random block (block b seeded SeedSequence(seed).spawn(n_blocks)[b]); like the seed it defines the draws, count
     target_m: [0.0, 0.0, 30.0]    # true target, m (3-D layouts; 2-D layouts use east/north)
     sigma_position_m: 2.5         # position noise per axis, m
     sigma_angle_deg: 1.0          # bearing (and elevation) noise, deg

@@ -28,7 +28,11 @@ def copy_repo(work: Path, sessions: list[str]) -> None:
 
 
 def tiny_studies() -> dict:
-    """The ``studies`` config section at test size (a few hundred draws, coarse grids)."""
+    """The ``studies`` config section at test size (a few hundred draws, coarse grids).
+
+    400 draws in blocks of 50: eight blocks, so a study splits into up to eight non-empty
+    chunks.
+    """
     full = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())
     s = copy.deepcopy(full["studies"])
     for key in (
@@ -41,6 +45,7 @@ def tiny_studies() -> dict:
         "efficiency",
     ):
         s[key]["iterations"] = 400
+        s[key]["block_draws"] = 50
     s["mc2d_distance"]["distance_step_m"] = 160.0
     s["angle_sweep_2d"].update(angle_step_deg=10.0, distance_step_m=75.0)
     s["mc3d_noise_sweep"]["level_step"] = 1.0

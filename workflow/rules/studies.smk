@@ -10,8 +10,37 @@ SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
 STUDY_FIGS = dag.study_outputs(REPORTS, config["studies"])
 
+# Chunked Monte Carlo (docs/studies.md, "Blocks and chunks"): a study's draws come in blocks
+# of `block_draws`, each seeded on its own; rule <study>_chunk draws chunk {chunk} (0 ..
+# CHUNKS - 1) of whole blocks and writes its partial results, one Parquet file per table;
+# rule <study> gathers every chunk's tables in block order. The results are the same bytes
+# for any `studies.chunks`. The chunk jobs of the compiled kernels run them on `threads:`.
+CHUNKS = config["studies"]["chunks"]
+CHUNK_LOGS = f"{INTER}/logs/studies/chunks"
+
+
+rule mc2d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["mc2d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
 
 rule mc2d_static:
+    input:
+        samples=dag.study_chunks(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
     output:
         csv=f"{SIM}/mc2d_static.csv",
         html=f"{SIM}/mc2d_static.html",
@@ -39,7 +68,35 @@ rule mc2d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc2d_distance_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunk(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_distance/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["mc2d_distance"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc2d_distance:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunks(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
     output:
         csv=f"{SIM}/mc2d_distance.csv",
         bias_csv=f"{SIM}/mc2d_distance_bias.csv",
@@ -63,7 +120,33 @@ rule mc2d_distance:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule angle_sweep_2d_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/angle_sweep_2d/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["angle_sweep_2d"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule angle_sweep_2d:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
     output:
         csv=f"{SIM}/angle_sweep_2d.csv",
         html=f"{SIM}/angle_sweep_2d.html",
@@ -91,9 +174,29 @@ rule angle_sweep_2d:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["mc3d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_static:
     input:
         paper=config["paths"]["paper_values"],
+        samples=dag.study_chunks(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
     output:
         csv=f"{SIM}/mc3d_static.csv",
         html=f"{SIM}/mc3d_static.html",
@@ -112,7 +215,33 @@ rule mc3d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_noise_sweep_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_noise_sweep/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["mc3d_noise_sweep"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_noise_sweep:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
     output:
         csv=f"{SIM}/mc3d_noise_sweep.csv",
         html=f"{SIM}/mc3d_noise_sweep.html",
@@ -131,7 +260,33 @@ rule mc3d_noise_sweep:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_moving_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_moving/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=1500,
+        runtime=15,
+    params:
+        study=config["studies"]["mc3d_moving"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_moving:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
     output:
         csv=f"{SIM}/mc3d_moving.csv",
         html=f"{SIM}/mc3d_moving.html",
@@ -184,7 +339,31 @@ rule covariance_mapping:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule efficiency_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "efficiency", "sums", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/efficiency/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        study=config["studies"]["efficiency"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.bounds:run_efficiency_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule efficiency:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "efficiency", "sums", CHUNKS),
     output:
         csv=f"{SIM}/efficiency.csv",
         html=f"{SIM}/efficiency.html",

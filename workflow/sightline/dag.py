@@ -36,6 +36,8 @@ __all__ = [
     "runtime_min",
     "session_info",
     "session_targets",
+    "study_chunk",
+    "study_chunks",
     "study_outputs",
     "validation_info",
     "zero_error_groups",
@@ -182,6 +184,20 @@ def study_outputs(reports_dir: str, studies: Mapping[str, Any]) -> dict[str, lis
         ],
         "mc3d_noise_sweep": [f"{sim}/mc3d_noise_{s}.png" for s in cfg.mc3d_noise_sweep.sweeps],
     }
+
+
+def study_chunk(study_data: str, study: str, table: str, chunks: int) -> str:
+    """One chunk's ``table`` file of a Monte Carlo ``study`` (with the ``{chunk}`` wildcard).
+
+    ``chunks`` (``studies.chunks``) is part of the name, so that changing it makes new chunk
+    files and reruns the gather (whose results stay the same bytes).
+    """
+    return f"{study_data}/chunks/{study}/{{chunk}}of{chunks}.{table}.parquet"
+
+
+def study_chunks(study_data: str, study: str, table: str, chunks: int) -> list[str]:
+    """The ``table`` files of every chunk of ``study`` (its gather rule's input)."""
+    return [study_chunk(study_data, study, table, chunks).format(chunk=k) for k in range(chunks)]
 
 
 def zero_error_groups(scenarios_file: str | Path) -> list[str]:

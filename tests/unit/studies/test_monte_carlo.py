@@ -12,7 +12,7 @@ from support import REPO_ROOT
 from sightline import uncertainty as U
 from sightline.intersect import intersect_bearings_2d, intersect_ls
 from sightline.settings.studies import Layout, Studies
-from sightline.studies import common, efficiency, kernels, mc2d, mc3d
+from sightline.studies import blocks, common, efficiency, kernels, mc2d, mc3d, moments
 
 ROOT = REPO_ROOT
 CONFIG = Studies.from_mapping(
@@ -99,34 +99,107 @@ def test_gaussian_mean_norm():
         common.gaussian_mean_norm(np.eye(4))
 
 
+def _check_block(counts, sums, hist_ext, err, n_behind, r_ref):
+    """Kernel sums / histogram of one block against the numpy definitions and radial_stats."""
+    hist, ext = hist_ext
+    n_ref, sums_ref = moments.moment_sums(err)
+    np.testing.assert_array_equal(counts[:, 0], n_ref)
+    np.testing.assert_array_equal(counts[:, 1], n_behind)
+    np.testing.assert_allclose(sums, sums_ref, rtol=1e-9, atol=1e-9)
+    hist_ref, ext_ref = moments.radial_histogram(np.linalg.norm(err, axis=-1), r_ref)
+    # the kernel's errors differ from numpy's in the last bits: a draw on a bin edge may move
+    assert np.abs(hist.astype(np.int64) - hist_ref).sum() <= 2
+    np.testing.assert_allclose(ext, ext_ref, rtol=1e-12)
+    ref = common.radial_stats(err)
+    got = moments.stats_from_sums(counts[:, 0], sums, err.shape[-1])
+    for key, val in got.items():
+        np.testing.assert_allclose(val, ref[key], rtol=1e-9, atol=1e-11, err_msg=key)
+    q = moments.hist_quantiles(hist, ext, r_ref, (0.5, 0.95))
+    # quantiles from the histogram: within a bin (0.25 %) of the sample quantiles
+    np.testing.assert_allclose(q[0], ref["median_radial_m"], rtol=2.5e-3)
+    np.testing.assert_allclose(q[1], ref["cep95_m"], rtol=2.5e-3)
+
+
 def test_compiled_2d_kernel_matches_numpy_reference():
-    z = common.standard_draws(3, 3000, 6)
+    z = blocks.block_normals(3, 0, 3000, 6)
     target = np.array([200.0, 200.0])
     pa, ha, pb, hb = mc2d.angle_sweep_geometry(target, 270.0, np.array([20.0, 90.0, 155.0]), 25.0)
     sp, sh = np.array([2.5, 2.5, 0.0]), np.array([1.0, 0.0, 1.0])
     pairs = common.Pairs2D(pa, ha, pb, hb, sp, sh)
     err, n_behind, n_par = mc2d.simulate_pair_2d(pairs, z, target)
-    ref = common.radial_stats(err)
-    got = kernels.run_pair2d(pairs, z, target)
-    for key, val in ref.items():
-        np.testing.assert_allclose(got[key], val, rtol=1e-9, atol=1e-11, err_msg=key)
-    np.testing.assert_array_equal(got["n_behind"], n_behind)
+    r_ref = np.array([3.0, 3.0, 0.5])
+    hist_ext = kernels.new_histogram(3)
+    counts, sums = kernels.pair2d_sums(pairs, z, target, r_ref, *hist_ext)
+    _check_block(counts, sums, hist_ext, err, n_behind, r_ref)
     assert n_behind[0] > 0  # 25 m, 20 deg: some solutions fall behind an observer
 
 
 def test_compiled_3d_kernel_matches_numpy_reference():
-    z = common.standard_draws(4, 3000, 10)
+    z = blocks.block_normals(4, 0, 3000, 10)
     pa, pb = mc3d.moving_geometry(
         np.array([200.0, 200.0, 0.0]), 270.0, 50.0, np.array([25.0, 90.0])
     )
     sig = np.array([[2.5, 2.5, 5.0, 1.0, 1.0], [0.0, 0.0, 0.0, 3.0, 2.0]])
     truth = np.tile([200.0, 200.0, 0.0], (2, 1))
     err, n_behind, _ = mc3d.simulate_pair_3d(pa, pb, sig, sig[::-1].copy(), z, truth)
-    ref = common.radial_stats(err)
-    got = kernels.run_pair3d(pa, pb, sig, sig[::-1].copy(), z, truth)
-    for key, val in ref.items():
-        np.testing.assert_allclose(got[key], val, rtol=1e-9, atol=1e-11, err_msg=key)
-    np.testing.assert_array_equal(got["n_behind"], n_behind)
+    r_ref = np.array([5.0, 2.0])
+    hist_ext = kernels.new_histogram(2)
+    counts, sums = kernels.pair3d_sums(
+        pa, pb, (sig, sig[::-1].copy()), z, truth, (r_ref, *hist_ext)
+    )
+    _check_block(counts, sums, hist_ext, err, n_behind, r_ref)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_error_kernel_and_stats_from_sums_match_the_whole_cloud(dim):
+    """Offset, skewed, correlated clouds with excluded (NaN) rows, summed in two blocks."""
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal((3, 4000, dim)) * [3.0, 0.5, 2.0][:dim]
+    x[..., 0] += 0.4 * x[..., 1] + 0.05 * x[..., 0] ** 2 + 1.5  # correlated, skewed, offset
+    x[1, ::7] = np.nan
+    r_ref = np.array([3.0, 1.0, 1e-4])
+    hist, ext = kernels.new_histogram(3)
+    n1, s1 = kernels.error_sums(x[:, :2500], r_ref, hist, ext)
+    n2, s2 = kernels.error_sums(x[:, 2500:], r_ref, hist, ext)
+    n_ref, sums_ref = moments.moment_sums(x)
+    np.testing.assert_array_equal(n1 + n2, n_ref)
+    np.testing.assert_allclose(s1 + s2, sums_ref, rtol=1e-9)
+    ref = common.radial_stats(x)
+    got = moments.stats_from_sums(n1 + n2, s1 + s2, dim)
+    for key, val in got.items():
+        np.testing.assert_allclose(val, ref[key], rtol=1e-9, err_msg=key)
+    hist_ref, _ = moments.radial_histogram(np.linalg.norm(x, axis=-1), r_ref)
+    np.testing.assert_array_equal(hist, hist_ref)
+    assert hist[2, -1] == n_ref[2]  # r_ref far too small: every draw in the overflow bin
+    q = moments.hist_quantiles(hist, ext, r_ref, (0.5,))[0]
+    np.testing.assert_allclose(q[:2], ref["median_radial_m"][:2], rtol=2.5e-3)
+    assert ext[2, 0] <= q[2] <= ext[2, 1]  # outside the bins: between the exact extremes
+
+
+def test_histogram_quantiles_resolution_and_edges():
+    rng = np.random.default_rng(11)
+    r = np.abs(rng.standard_normal((2, 200_000))) * np.array([[2.0], [3.0]]) + 0.1
+    for r_ref in (np.array([1.0, 3.0]), np.array([20.0, 0.2])):
+        hist, ext = moments.radial_histogram(r, r_ref)
+        q = moments.hist_quantiles(hist, ext, r_ref, (0.5, 0.95))
+        exact = np.quantile(r, [0.5, 0.95], axis=-1)
+        assert np.max(np.abs(q / exact - 1)) < 1e-3
+    empty, ext = moments.radial_histogram(np.full((1, 5), np.nan), np.ones(1))
+    assert np.isnan(moments.hist_quantiles(empty, ext, np.ones(1), (0.5,))).all()
+    assert moments.HIST_EDGES[0] == moments.HIST_LO and moments.HIST_EDGES[-1] >= moments.HIST_HI
+
+
+def test_pair_sums():
+    rng = np.random.default_rng(3)
+    a, b = rng.uniform(0, 5, (2, 3, 500))
+    a[0, ::5] = np.nan
+    n, s = kernels.pair_sums(a, b)
+    ok = np.isfinite(a) & np.isfinite(b)
+    d = np.where(ok, a - b, 0.0)
+    aa = np.where(ok, a, 0.0)
+    np.testing.assert_array_equal(n, ok.sum(axis=-1))
+    ref = np.stack([d.sum(-1), (d * d).sum(-1), aa.sum(-1), (aa * aa).sum(-1), (d * aa).sum(-1)])
+    np.testing.assert_allclose(s, ref.T, rtol=1e-12)
 
 
 def test_std_se_covers_the_truth():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import polars as pl
 import pytest
@@ -13,6 +14,7 @@ from sightline.adapters import report as report_adapter
 from sightline.adapters.studies import bounds as bounds_adapter
 from sightline.adapters.studies import mc2d as mc2d_adapter
 from sightline.adapters.studies import mc3d as mc3d_adapter
+from sightline.errors import ConfigError
 from sightline.provenance import read_provenance
 from sightline.report.paper_comparison import COLUMNS, Rows, build_comparison
 from sightline.settings.studies import PaperComparison, Studies
@@ -155,12 +157,48 @@ def test_build_comparison_from_small_frames():
 # adapters end to end (no snakemake)
 # --------------------------------------------------------------------------------------------
 
+#: The chunk tables of each Monte Carlo study (the outputs of its rule ``<study>_chunk``).
+TABLES = {
+    "mc2d_static": ("samples",),
+    "mc2d_distance": ("sums", "hist", "pairs"),
+    "angle_sweep_2d": ("sums", "hist"),
+    "mc3d_static": ("samples",),
+    "mc3d_noise_sweep": ("sums", "hist"),
+    "mc3d_moving": ("sums", "hist"),
+    "efficiency": ("sums",),
+}
+
+
+def run_chunks(adapter, study, section, data, log, chunks=2) -> dict[str, list[str]]:
+    """Run the chunk adapter of ``study`` for each chunk; returns the gather's chunk inputs."""
+    files = {
+        t: [str(data / "chunks" / study / f"{k}of{chunks}.{t}.parquet") for k in range(chunks)]
+        for t in TABLES[study]
+    }
+    run = getattr(adapter, f"run_{study}_chunk")
+    for k in range(chunks):
+        out = Named(**{t: files[t][k] for t in files})
+        run(Named(), out, Params(study=section, chunks=chunks), SimpleNamespace(chunk=str(k)), log)
+    return files
+
 
 def test_adapters_write_tables_figures_and_provenance(tmp_path):
     s = tiny_studies()
     sim, data = tmp_path / "reports" / "simulations", tmp_path / "intermediate"
     figs = lambda names: {n: str(sim / f"{n}.png") for n in names}  # noqa: E731
     log = [str(tmp_path / "log.txt")]
+    chunks = {
+        study: run_chunks(adapter, study, s[study], data, log)
+        for study, adapter in (
+            ("mc2d_static", mc2d_adapter),
+            ("mc2d_distance", mc2d_adapter),
+            ("angle_sweep_2d", mc2d_adapter),
+            ("mc3d_static", mc3d_adapter),
+            ("mc3d_noise_sweep", mc3d_adapter),
+            ("mc3d_moving", mc3d_adapter),
+            ("efficiency", bounds_adapter),
+        )
+    }
 
     def out(name, **extra):
         return Named(
@@ -183,25 +221,32 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
             ]
         ),
     )
-    mc2d_adapter.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
+    i1 = Named(**chunks["mc2d_static"])
+    mc2d_adapter.run_mc2d_static(i1, o1, Params(study=s["mc2d_static"]), log)
     o2 = out(
         "mc2d_distance",
         bias_csv=str(sim / "b.csv"),
         bias_parquet=str(data / "b.parquet"),
         **figs(["fig_first", "fig_all", "fig_bias", "fig_share"]),
     )
-    mc2d_adapter.run_mc2d_distance(Named(), o2, Params(study=s["mc2d_distance"]), log)
+    i2 = Named(**chunks["mc2d_distance"])
+    mc2d_adapter.run_mc2d_distance(i2, o2, Params(study=s["mc2d_distance"]), log)
     o3 = out(
         "angle_sweep_2d", **figs(["fig_both", "fig_position", "fig_orientation", "fig_compare"])
     )
-    mc2d_adapter.run_angle_sweep_2d(Named(), o3, Params(study=s["angle_sweep_2d"]), log)
+    i3 = Named(**chunks["angle_sweep_2d"])
+    mc2d_adapter.run_angle_sweep_2d(i3, o3, Params(study=s["angle_sweep_2d"]), log)
     paper_file = str(ROOT / "data" / "paper_values.yaml")
     o4 = out("mc3d_static", figs=[str(sim / f"sc{n}.png") for n in "1234"])
-    mc3d_adapter.run_mc3d_static(Named(paper=paper_file), o4, Params(study=s["mc3d_static"]), log)
+    i4 = Named(paper=paper_file, **chunks["mc3d_static"])
+    mc3d_adapter.run_mc3d_static(i4, o4, Params(study=s["mc3d_static"]), log)
     o5 = out("mc3d_noise_sweep", figs=[str(sim / f"n{i}.png") for i in range(4)])
-    mc3d_adapter.run_mc3d_noise_sweep(Named(), o5, Params(study=s["mc3d_noise_sweep"]), log)
+    i5 = Named(**chunks["mc3d_noise_sweep"])
+    mc3d_adapter.run_mc3d_noise_sweep(i5, o5, Params(study=s["mc3d_noise_sweep"]), log)
     o6 = out("mc3d_moving", **figs(["fig_both", "fig_location", "fig_orientation", "fig_bounds"]))
-    mc3d_adapter.run_mc3d_moving(Named(), o6, Params(study=s["mc3d_moving"]), log)
+    mc3d_adapter.run_mc3d_moving(
+        Named(**chunks["mc3d_moving"]), o6, Params(study=s["mc3d_moving"]), log
+    )
     o7 = out(
         "covariance_mapping",
         csv_3d=str(sim / "c3.csv"),
@@ -215,12 +260,17 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
         log,
     )
     o8 = out("efficiency", fig=str(sim / "eff.png"))
-    bounds_adapter.run_efficiency(Named(), o8, Params(study=s["efficiency"]), log)
+    i8 = Named(**chunks["efficiency"])
+    bounds_adapter.run_efficiency(i8, o8, Params(study=s["efficiency"]), log)
     for o in (o1, o2, o3, o4, o5, o6, o7, o8):
         for f in o:
             assert Path(f).stat().st_size > 0, f
     prov = read_provenance(o1.parquet)
     assert prov["stage"] == "mc2d_static" and prov["params"]["seed"] == s["mc2d_static"]["seed"]
+    assert prov["inputs"] == {}  # the chunk files are not recorded: any chunking, same bytes
+    chunk_prov = read_provenance(chunks["mc2d_static"]["samples"][1])
+    assert chunk_prov["stage"] == "mc2d_static_chunk" and chunk_prov["params"]["chunk"] == 1
+    assert list(read_provenance(o4.parquet)["inputs"]) == [paper_file]
     m3 = pl.read_csv(o4.csv)
     assert m3.columns[:7] == [
         "scenario",
@@ -277,5 +327,12 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
     assert "missing" in Path(log[0]).read_text()
     # same inputs, same bytes
     first = Path(o1.csv).read_bytes(), Path(o1.cloud).read_bytes()
-    mc2d_adapter.run_mc2d_static(Named(), o1, Params(study=s["mc2d_static"]), log)
+    mc2d_adapter.run_mc2d_static(i1, o1, Params(study=s["mc2d_static"]), log)
     assert (Path(o1.csv).read_bytes(), Path(o1.cloud).read_bytes()) == first
+    # a chunk drawn with other parameters is named, not silently gathered
+    other = {**s["mc2d_static"], "seed": 1}
+    run_chunks(mc2d_adapter, "mc2d_static", other, tmp_path / "other", log)
+    foreign = str(tmp_path / "other" / "chunks" / "mc2d_static" / "1of2.samples.parquet")
+    stale = Named(samples=[i1.samples[0], foreign])
+    with pytest.raises(ConfigError, match=r"1of2\.samples\.parquet.*seed"):
+        mc2d_adapter.run_mc2d_static(stale, o1, Params(study=s["mc2d_static"]), log)

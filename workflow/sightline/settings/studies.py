@@ -24,6 +24,16 @@ def iterations(value: int, doc: str) -> int:
     return setting(value, "count", doc, minimum=10)
 
 
+def block_draws(value: int = 1000) -> int:
+    return setting(
+        value,
+        "count",
+        "draws per random block (block b: SeedSequence(seed).spawn(n_blocks)[b]); part of the "
+        "random stream like the seed: changing it changes the draws",
+        minimum=1,
+    )
+
+
 @dataclass(frozen=True)
 class ZeroError(Section):
     """``zero_error``: the zero-error validation of the intersection geometry."""
@@ -49,6 +59,7 @@ class Mc2dStatic(Section):
 
     seed: int = seed(5011, "numpy Generator seed (fixed before any result was seen)")
     iterations: int = iterations(25000, "Monte Carlo draws per scenario")
+    block_draws: int = block_draws()
     target_m: XY = setting((200.0, 200.0), "m", "true target (east, north)")
     observer_a_m: XY = setting((100.0, 200.0), "m", "observer A position")
     heading_a_deg: float = setting(90.0, "deg", "A's heading, clockwise from +y (north)")
@@ -71,6 +82,7 @@ class Mc2dDistance(Section):
 
     seed: int = seed(5012)
     iterations: int = iterations(25000, "draws per (run, distance)")
+    block_draws: int = block_draws()
     target_m: XY = setting((200.0, 200.0), "m", "true target")
     observer_b_m: XY = setting((450.0, 450.0), "m", "observer B (fixed)")
     heading_a_deg: float = setting(90.0, "deg", "A's heading, clockwise from +y")
@@ -109,6 +121,7 @@ class AngleSweep2d(Section):
 
     seed: int = seed(5013)
     iterations: int = iterations(25000, "draws per (distance, angle, variant)")
+    block_draws: int = block_draws()
     target_m: XY = setting((200.0, 200.0), "m", "true target")
     observer_a_bearing_deg: float = setting(
         270.0, "deg", "direction of A seen from the target (B is rotated by the angle)"
@@ -151,6 +164,7 @@ class Mc3dStatic(Section):
 
     seed: int = seed(5021)
     iterations: int = iterations(25000, "draws per scenario")
+    block_draws: int = block_draws()
     sigma_position_m: XYZ = setting((2.5, 2.5, 5.0), "m", "position noise (x, y, z)", items=NONNEG)
     sigma_yaw_deg: float = setting(2.5, "deg", "yaw (azimuth) noise", **NONNEG)
     sigma_pitch_deg: float = setting(2.5, "deg", "pitch (elevation) noise", **NONNEG)
@@ -173,6 +187,7 @@ class Mc3dNoiseSweep(Section):
 
     seed: int = seed(5022)
     iterations: int = iterations(25000, "draws per noise level")
+    block_draws: int = block_draws()
     observer_a: POSE5 = setting((0.0, 0.0, 0.0, 45.0, 0.0), "m, deg", "[x, y, z, yaw, pitch]")
     observer_b: POSE5 = setting((100.0, 0.0, 0.0, -45.0, 0.0), "m, deg", "[x, y, z, yaw, pitch]")
     level_start: float = setting(
@@ -195,6 +210,7 @@ class Mc3dMoving(Section):
 
     seed: int = seed(5023)
     iterations: int = iterations(25000, "draws per (radius, angle, variant)")
+    block_draws: int = block_draws()
     target_m: XYZ = setting((200.0, 200.0, 0.0), "m", "true target")
     centre_bearing_deg: float = setting(
         270.0, "deg", "observers sit symmetric about this direction from the target"
@@ -238,6 +254,7 @@ class Efficiency(Section):
 
     seed: int = seed(5031)
     iterations: int = iterations(25000, "draws per configuration")
+    block_draws: int = block_draws()
     target_m: XYZ = setting(
         (0.0, 0.0, 30.0), "m", "true target (3-D layouts; 2-D layouts use east/north)"
     )
@@ -327,6 +344,12 @@ class Studies(Section):
     """``studies``: every Monte Carlo study of report Chapter 5 (+ CRLB / efficiency)."""
 
     DESCRIPTION = "Monte Carlo studies of report Chapter 5 (+ CRLB / efficiency)."
+    chunks: int = setting(
+        1,
+        "count",
+        "jobs each Monte Carlo study's blocks are split into (results identical for any count)",
+        minimum=1,
+    )
     mc2d_static: Mc2dStatic = setting(Mc2dStatic, "", "Section 5.1.1, Figures 5-1..5-9")
     mc2d_distance: Mc2dDistance = setting(Mc2dDistance, "", "Section 5.1.2, Figures 5-10..5-16")
     angle_sweep_2d: AngleSweep2d = setting(

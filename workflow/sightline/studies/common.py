@@ -41,11 +41,6 @@ def grid(start: float, stop: float, step: float) -> NDArray[np.float64]:
     return np.round(start + step * np.arange(n), 9)
 
 
-def standard_draws(seed: int, iterations: int, n_inputs: int) -> NDArray[np.float64]:
-    """Standard-normal draws (iterations, n_inputs) from ``numpy.random.default_rng(seed)``."""
-    return np.random.default_rng(seed).standard_normal((iterations, n_inputs))
-
-
 def unit_2d(az_rad: ArrayLike) -> NDArray[np.float64]:
     """Unit vectors (..., 2) of azimuths (rad, clockwise from north): (sin az, cos az)."""
     az = np.asarray(az_rad, dtype=np.float64)
@@ -86,12 +81,6 @@ def noisy_sincos(angle_deg: ArrayLike, sigma_deg: ArrayLike, z: NDArray) -> tupl
         sin_out[idx] = sa * cd + ca * sd
         cos_out[idx] = ca * cd - sa * sd
     return sin_out, cos_out
-
-
-def chunks(n_configs: int, n_draws: int, max_elements: int = 1_000_000) -> list[slice]:
-    """Slices of configurations so that each chunk holds about ``max_elements`` draws."""
-    step = max(1, max_elements // max(n_draws, 1))
-    return [slice(i, min(i + step, n_configs)) for i in range(0, n_configs, step)]
 
 
 def intersect_two_2d(

@@ -15,8 +15,14 @@ import polars as pl
 from numpy.typing import NDArray
 
 from sightline.settings.studies import Efficiency, Layout
-from sightline.studies.common import rms_se, standard_draws, unit_2d, unit_3d, weighted_ls_point
+from sightline.studies import blocks as B
+from sightline.studies import moments as M
+from sightline.studies.common import unit_2d, unit_3d, weighted_ls_point
+from sightline.studies.mc2d import Tables, kernels
 from sightline.uncertainty import crlb_bearing_2d, crlb_bearing_3d
+
+#: The estimators compared; each (layout, angle) has one sums row per estimator.
+ESTIMATORS = ("unweighted", "weighted")
 
 
 def layout_geometry(
@@ -77,8 +83,9 @@ def simulate_layout(
 
     Returns
     -------
-    p_unweighted (N, D), p_weighted (N, D), valid (N,)
-        ``valid`` is False where either solution lies behind an observer or is singular.
+    p_unweighted (N, D), p_weighted (N, D), singular (N,), behind (N,)
+        Draws whose normal matrix is singular, and the others whose unweighted or weighted
+        solution lies behind an observer; both are excluded from the statistics.
     """
     k, dims = points.shape
     zz = z.reshape(z.shape[0], k, dims + 2)
@@ -90,8 +97,89 @@ def simulate_layout(
     else:
         u = unit_3d(az, np.radians(el_deg)[None] + sig_ang * zz[..., dims + 1])
     p0, r0, p1, r1, singular = weighted_ls_point(a, u, sig_ang, sigma_pos_m)
-    valid = ~singular & np.all(r0 >= 0, axis=-1) & np.all(r1 >= 0, axis=-1)
-    return p0, p1, valid
+    ahead = np.all(r0 >= 0, axis=-1) & np.all(r1 >= 0, axis=-1)
+    return p0, p1, singular, ~singular & ~ahead
+
+
+def _configurations(cfg: Efficiency) -> list[tuple[Layout, float]]:
+    """Every (layout, angle) in table order; sums row ``2 i + e`` is estimator ``e`` of ``i``."""
+    return [(layout, float(ang)) for layout in cfg.layouts for ang in cfg.angles_deg]
+
+
+def efficiency_chunk(cfg: Efficiency, blocks: range) -> dict[str, pl.DataFrame]:
+    """Sums (table ``sums``, 3-D; 2-D layouts with z = 0) of both estimators in ``blocks``.
+
+    Each layout draws ``K (D + 2)`` standard normals per draw from the block's generator.
+    """
+    target = np.asarray(cfg.target_m, float)
+    sp, sa = float(cfg.sigma_position_m), float(cfg.sigma_angle_deg)
+    configs = _configurations(cfg)
+    r_ref = np.ones(2 * len(configs))
+    hist, ext = kernels().new_histogram(len(r_ref))  # not kept: the study reports no quantiles
+    frames = []
+    for b in blocks:
+        size = B.block_size(int(cfg.iterations), int(cfg.block_draws), b)
+        err = np.zeros((2 * len(configs), size, 3))
+        counts = np.zeros((2 * len(configs), 3), np.int64)
+        draws: dict[int, NDArray] = {}
+        for i, (layout, ang) in enumerate(configs):
+            dims, k = int(layout.dims), len(layout.ranges_m)
+            n_in = k * (dims + 2)
+            if n_in not in draws:
+                draws[n_in] = B.block_normals(int(cfg.seed), b, size, n_in)
+            pts, az, el = layout_geometry(layout, ang, target)
+            p0, p1, singular, behind = simulate_layout(pts, az, el, sp, sa, draws[n_in])
+            bad = (singular | behind)[:, None]
+            for e, p in enumerate((p0, p1)):
+                err[2 * i + e, :, :dims] = np.where(bad, np.nan, p - target[:dims])
+                counts[2 * i + e, 1:] = behind.sum(), singular.sum()
+        n, sums = kernels().error_sums(err, r_ref, hist, ext)
+        counts[:, 0] = n
+        frames.append(M.sums_frame(b, counts, sums, 3))
+    return {"sums": pl.concat(frames) if frames else M.empty_sums(3)}
+
+
+def efficiency_gather(cfg: Efficiency, tables: Tables) -> pl.DataFrame:
+    """The efficiency table from the chunks' sums (see :func:`efficiency`)."""
+    target = np.asarray(cfg.target_m, float)
+    sp, sa = float(cfg.sigma_position_m), float(cfg.sigma_angle_deg)
+    lo, hi = (float(v) for v in cfg.efficient_angle_range_deg)
+    max_ratio = float(cfg.max_ratio)
+    total = B.n_blocks(int(cfg.iterations), int(cfg.block_draws))
+    n, counts, sums = M.fold_sums(pl.concat(list(tables["sums"])), total, 3, "efficiency")
+    st = M.stats_from_sums(n, sums, 3)
+    rows = []
+    for i, (layout, ang) in enumerate(_configurations(cfg)):
+        dims, k = int(layout.dims), len(layout.ranges_m)
+        pts, _, _ = layout_geometry(layout, ang, target)
+        tgt = target[:dims]
+        if dims == 2:
+            crlb = crlb_bearing_2d(tgt, pts, np.radians(sa), sp**2).rmse_m
+        else:
+            crlb = crlb_bearing_3d(tgt, pts, np.radians(sa), np.radians(sa), sp**2).rmse_m
+        crlb = float(crlb)
+        r0, r1 = float(st["rms_m"][2 * i]), float(st["rms_m"][2 * i + 1])
+        rows.append(
+            {
+                "configuration": f"{layout.name}_{ang:g}deg",
+                "layout": str(layout.name),
+                "dims": dims,
+                "n_observers": k,
+                "angle_deg": ang,
+                "n_total": int(cfg.iterations),
+                "n_excluded": int(counts[2 * i, 1] + counts[2 * i, 2]),
+                "rmse_unweighted_m": r0,
+                "rmse_unweighted_se_m": float(st["rms_se_m"][2 * i]),
+                "rmse_weighted_m": r1,
+                "rmse_weighted_se_m": float(st["rms_se_m"][2 * i + 1]),
+                "crlb_m": crlb,
+                "ratio_unweighted": r0 / crlb,
+                "ratio_weighted": r1 / crlb,
+                "in_angle_range": lo <= ang <= hi,
+                "meets_bound": r1 / crlb <= max_ratio,
+            }
+        )
+    return pl.DataFrame(rows)
 
 
 def efficiency(cfg: Efficiency) -> pl.DataFrame:
@@ -109,48 +197,4 @@ def efficiency(cfg: Efficiency) -> pl.DataFrame:
         n_total, n_excluded, rmse_unweighted_m (+ _se), rmse_weighted_m (+ _se), crlb_m,
         ratio_unweighted, ratio_weighted, in_angle_range, meets_bound``.
     """
-    target = np.asarray(cfg.target_m, float)
-    sp = float(cfg.sigma_position_m)
-    sa = float(cfg.sigma_angle_deg)
-    lo, hi = (float(v) for v in cfg.efficient_angle_range_deg)
-    max_ratio = float(cfg.max_ratio)
-    rows = []
-    for layout in cfg.layouts:
-        dims = int(layout.dims)
-        k = len(layout.ranges_m)
-        z = standard_draws(int(cfg.seed), int(cfg.iterations), k * (dims + 2))
-        tgt = target[:dims]
-        for ang in cfg.angles_deg:
-            pts, az, el = layout_geometry(layout, float(ang), target)
-            p0, p1, valid = simulate_layout(pts, az, el, sp, sa, z)
-            e0 = np.where(valid[:, None], p0 - tgt, np.nan)
-            e1 = np.where(valid[:, None], p1 - tgt, np.nan)
-            r0, r0_se = rms_se(np.linalg.norm(e0, axis=-1))
-            r1, r1_se = rms_se(np.linalg.norm(e1, axis=-1))
-            if dims == 2:
-                crlb = crlb_bearing_2d(tgt, pts, np.radians(sa), sp**2).rmse_m
-            else:
-                crlb = crlb_bearing_3d(tgt, pts, np.radians(sa), np.radians(sa), sp**2).rmse_m
-            crlb = float(crlb)
-            in_range = lo <= float(ang) <= hi
-            rows.append(
-                {
-                    "configuration": f"{layout.name}_{float(ang):g}deg",
-                    "layout": str(layout.name),
-                    "dims": dims,
-                    "n_observers": k,
-                    "angle_deg": float(ang),
-                    "n_total": int(z.shape[0]),
-                    "n_excluded": int((~valid).sum()),
-                    "rmse_unweighted_m": float(r0),
-                    "rmse_unweighted_se_m": float(r0_se),
-                    "rmse_weighted_m": float(r1),
-                    "rmse_weighted_se_m": float(r1_se),
-                    "crlb_m": crlb,
-                    "ratio_unweighted": float(r0) / crlb,
-                    "ratio_weighted": float(r1) / crlb,
-                    "in_angle_range": in_range,
-                    "meets_bound": float(r1) / crlb <= max_ratio,
-                }
-            )
-    return pl.DataFrame(rows)
+    return B.run_in_process(efficiency_chunk, efficiency_gather, cfg)

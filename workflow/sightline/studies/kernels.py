@@ -1,10 +1,12 @@
-"""Compiled (numba) Monte Carlo kernels: simulate every draw of every configuration and reduce
-each configuration's error cloud to its statistics without materialising the cloud.
+"""Compiled (numba) Monte Carlo kernels: simulate every draw of one block for every
+configuration and reduce each configuration's errors to power sums and a radial histogram
+(:mod:`sightline.studies.moments`) without materialising the cloud.
 
-The kernels compute exactly what the numpy reference path does (``mc2d.simulate_pair_2d`` /
-``mc3d.simulate_pair_3d`` followed by ``common.radial_stats``); the tests check the two agree.
-Parallel over configurations only (each configuration is reduced by one thread, in draw
-order), so results do not depend on the number of threads.
+The kernels compute exactly what the numpy definitions do (``mc2d.simulate_pair_2d`` /
+``mc3d.simulate_pair_3d`` followed by ``moments.moment_sums`` and
+``moments.radial_histogram``); the tests check the two agree. Parallel over configurations
+only (each configuration is reduced by one thread, in draw order), so results do not depend on
+the number of threads; :func:`set_threads` gives a job's parallel kernels its ``threads``.
 """
 
 from __future__ import annotations
@@ -14,143 +16,104 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sightline.studies.common import PARALLEL_SIN_TOL, Pairs2D
+from sightline.studies.moments import HIST_EDGES, HIST_LO, HIST_LOG_WIDTH, sum_names
 
-#: Output columns of the kernels for D = 2 / 3 (axis statistics first).
-_AXIS = (
-    "mean_{c}_err_m",
-    "mean_{c}_err_se_m",
-    "sigma_{c}_m",
-    "sigma_{c}_se_m",
-    "rms_{c}_m",
-    "rms_{c}_se_m",
-)
-_TAIL = (
-    "sigma_m",
-    "sigma_se_m",
-    "mean_radial_m",
-    "mean_radial_se_m",
-    "rms_m",
-    "rms_se_m",
-    "median_radial_m",
-    "cep95_m",
-    "n",
-    "n_behind",
-    "n_parallel",
-)
+#: Power sums per configuration in 2-D and 3-D (the order of ``moments.sum_names``).
+K2 = len(sum_names(2))
+K3 = len(sum_names(3))
+_LOG_LO = float(np.log(HIST_LO))
+_INV_W = float(1.0 / HIST_LOG_WIDTH)
 
 
-def stat_names(dim: int) -> list[str]:
-    """Column names of a kernel's output matrix for ``dim`` = 2 or 3."""
-    return [f.format(c=c) for c in "xyz"[:dim] for f in _AXIS] + list(_TAIL)
+def set_threads(threads: int) -> None:
+    """Run the parallel kernels called from this thread on ``threads`` threads.
+
+    The rules call it with their ``threads:`` (numba's setting is per calling thread, so jobs
+    run in threads of one Snakemake process do not disturb each other).
+    """
+    nb.set_num_threads(max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS)))
 
 
 @nb.njit(cache=True)
-def _quantile_sorted_free(v: NDArray, n: int, q: float) -> float:
-    """Linear-interpolation quantile (numpy's default) of the first n entries of v (permuted)."""
-    h = (n - 1) * q
-    lo = int(np.floor(h))
-    part = np.partition(v[:n], lo)
-    a = part[lo]
-    if lo + 1 < n:
-        b = np.min(part[lo + 1 : n])
-        return a + (h - lo) * (b - a)
-    return a
+def _bin(rel: float, edges: NDArray) -> int:
+    """Histogram index of a radial error ``rel`` (relative to the reference radius).
+
+    0 below ``edges[0]``, ``len(edges)`` at or above ``edges[-1]``, else ``j`` with
+    ``edges[j-1] <= rel < edges[j]`` (the log gives a first guess, the edges decide, so the
+    index is the one ``numpy.searchsorted(edges, rel, "right")`` gives).
+    """
+    last = edges.shape[0] - 1
+    if not rel >= edges[0]:
+        return 0
+    if rel >= edges[last]:
+        return last + 1
+    i = int((np.log(rel) - _LOG_LO) * _INV_W)
+    i = min(max(i, 0), last - 1)
+    while rel < edges[i]:
+        i -= 1
+    while rel >= edges[i + 1]:
+        i += 1
+    return i + 1
 
 
 @nb.njit(cache=True)
-def _reduce(err: NDArray, n: int, dim: int, out: NDArray) -> None:
-    """Statistics of the first n rows of err (n, dim) into out (see ``stat_names``)."""
-    if n < 2:
-        out[:] = np.nan
-        out[dim * 6 + 8] = n
-        return
-    rad = np.empty(n)
-    for i in range(n):
-        s = 0.0
-        for c in range(dim):
-            s += err[i, c] * err[i, c]
-        rad[i] = np.sqrt(s)
-    means = np.zeros(dim)
-    for c in range(dim):
-        m = 0.0
-        for i in range(n):
-            m += err[i, c]
-        means[c] = m / n
-    qtot = np.zeros(n)
-    for c in range(dim):
-        m = means[c]
-        var = 0.0
-        ms = 0.0
-        for i in range(n):
-            d = err[i, c] - m
-            var += d * d
-            ms += err[i, c] * err[i, c]
-        var /= n - 1
-        ms /= n
-        qbar = var * (n - 1) / n
-        vq = 0.0
-        vs = 0.0
-        for i in range(n):
-            d = err[i, c] - m
-            q = d * d
-            qtot[i] += q
-            vq += (q - qbar) ** 2
-            vs += (err[i, c] * err[i, c] - ms) ** 2
-        sd = np.sqrt(var)
-        rms = np.sqrt(ms)
-        base = c * 6
-        out[base + 0] = m
-        out[base + 1] = sd / np.sqrt(n)
-        out[base + 2] = sd
-        out[base + 3] = np.sqrt(vq / (n - 1)) / np.sqrt(n) / (2 * sd) if sd > 0 else 0.0
-        out[base + 4] = rms
-        out[base + 5] = np.sqrt(vs / (n - 1)) / np.sqrt(n) / (2 * rms) if rms > 0 else 0.0
-    t = dim * 6
-    var = 0.0
-    for i in range(n):
-        var += qtot[i]
-    qbar = var / n
-    var /= n - 1
-    vq = 0.0
-    for i in range(n):
-        vq += (qtot[i] - qbar) ** 2
-    sd = np.sqrt(var)
-    out[t + 0] = sd
-    out[t + 1] = np.sqrt(vq / (n - 1)) / np.sqrt(n) / (2 * sd) if sd > 0 else 0.0
-    m = 0.0
-    ms = 0.0
-    for i in range(n):
-        m += rad[i]
-        ms += rad[i] * rad[i]
-    m /= n
-    ms /= n
-    vd = 0.0
-    vs = 0.0
-    for i in range(n):
-        vd += (rad[i] - m) ** 2
-        vs += (rad[i] * rad[i] - ms) ** 2
-    rms = np.sqrt(ms)
-    out[t + 2] = m
-    out[t + 3] = np.sqrt(vd / (n - 1)) / np.sqrt(n)
-    out[t + 4] = rms
-    out[t + 5] = np.sqrt(vs / (n - 1)) / np.sqrt(n) / (2 * rms) if rms > 0 else 0.0
-    out[t + 6] = _quantile_sorted_free(rad, n, 0.5)
-    out[t + 7] = _quantile_sorted_free(rad, n, 0.95)
-    out[t + 8] = n
+def _radial(r: float, r_ref: float, edges: NDArray, hist: NDArray, ext: NDArray) -> None:
+    """Count radial error ``r`` in a histogram row and update the row's extremes."""
+    hist[_bin(r / r_ref, edges)] += 1
+    if r < ext[0]:
+        ext[0] = r
+    if r > ext[1]:
+        ext[1] = r
 
 
 @nb.njit(cache=True)
-def _stats_matrix(n_cfg: int, dim: int) -> NDArray:
-    """Uninitialised output (n_cfg, len(stat_names(dim))) of a kernel."""
-    return np.empty((n_cfg, len(_AXIS) * dim + len(_TAIL)))
+def _acc2(acc: NDArray, x: float, y: float, r: float) -> None:
+    """Add one 2-D error to the power sums (order of ``moments.sum_names(2)``)."""
+    x2, y2 = x * x, y * y
+    acc[0] += x
+    acc[1] += x2
+    acc[2] += x2 * x
+    acc[3] += x2 * x2
+    acc[4] += y
+    acc[5] += y2
+    acc[6] += y2 * y
+    acc[7] += y2 * y2
+    acc[8] += x * y
+    acc[9] += x2 * y
+    acc[10] += x * y2
+    acc[11] += x2 * y2
+    acc[12] += r
 
 
 @nb.njit(cache=True)
-def _store(err: NDArray, m: int, n_behind: int, n_par: int, dim: int, row: NDArray) -> None:
-    """One configuration's statistics of its m kept solutions and its exclusion counts."""
-    _reduce(err, m, dim, row)
-    row[-2] = n_behind
-    row[-1] = n_par
+def _acc3(acc: NDArray, x: float, y: float, z: float, r: float) -> None:
+    """Add one 3-D error to the power sums (order of ``moments.sum_names(3)``)."""
+    x2, y2, z2 = x * x, y * y, z * z
+    acc[0] += x
+    acc[1] += x2
+    acc[2] += x2 * x
+    acc[3] += x2 * x2
+    acc[4] += y
+    acc[5] += y2
+    acc[6] += y2 * y
+    acc[7] += y2 * y2
+    acc[8] += z
+    acc[9] += z2
+    acc[10] += z2 * z
+    acc[11] += z2 * z2
+    acc[12] += x * y
+    acc[13] += x2 * y
+    acc[14] += x * y2
+    acc[15] += x2 * y2
+    acc[16] += x * z
+    acc[17] += x2 * z
+    acc[18] += x * z2
+    acc[19] += x2 * z2
+    acc[20] += y * z
+    acc[21] += y2 * z
+    acc[22] += y * z2
+    acc[23] += y2 * z2
+    acc[24] += r
 
 
 @nb.njit(cache=True)
@@ -166,20 +129,26 @@ def _plus_noise(
 
 @nb.njit(cache=True)
 def _pair2d_one(
-    pa: NDArray, pb: NDArray, sp: float, rows: NDArray, tabs: tuple, z: NDArray, target: NDArray
-) -> tuple[NDArray, int, int, int]:
-    """Errors of one 2-D configuration's draws (see :func:`pair2d_stats`).
+    pa: NDArray,
+    pb: NDArray,
+    sp: float,
+    rows: NDArray,
+    tabs: tuple,
+    z: NDArray,
+    target: NDArray,
+    hist_ref: tuple,
+    acc: NDArray,
+    counts: NDArray,
+) -> None:
+    """One 2-D configuration's draws into its sums ``acc``, ``counts`` and histogram row.
 
-    Returns the error buffer (N, 2) whose first ``m`` rows are the kept solutions, ``m`` and
-    the counts of solutions behind an observer and of parallel lines.
+    ``hist_ref`` is ``(r_ref, edges, hist row, extremes row)``; ``counts`` gets
+    ``n, n_behind, n_parallel``.
     """
     sin_tab, cos_tab = tabs
-    err = np.empty((z.shape[0], 2))
+    r_ref, edges, hist, ext = hist_ref
     sa, ca = np.sin(pa[2]), np.cos(pa[2])
     sb, cb = np.sin(pb[2]), np.cos(pb[2])
-    m = 0
-    n_behind = 0
-    n_par = 0
     for i in range(z.shape[0]):
         ax = pa[0] + sp * z[i, 0]
         ay = pa[1] + sp * z[i, 1]
@@ -189,25 +158,33 @@ def _pair2d_one(
         ubx, uby = _plus_noise(sb, cb, rows[1], i, sin_tab, cos_tab)
         cross = uax * uby - uay * ubx
         if abs(cross) < PARALLEL_SIN_TOL:
-            n_par += 1
+            counts[2] += 1
             continue
         dx, dy = bx - ax, by - ay
         ra = (dx * uby - dy * ubx) / cross
         rb = (dx * uay - dy * uax) / cross
         if ra < 0 or rb < 0:
-            n_behind += 1
+            counts[1] += 1
             continue
-        err[m, 0] = ax + ra * uax - target[0]
-        err[m, 1] = ay + ra * uay - target[1]
-        m += 1
-    return err, m, n_behind, n_par
+        ex = ax + ra * uax - target[0]
+        ey = ay + ra * uay - target[1]
+        r = np.sqrt(ex * ex + ey * ey)
+        _acc2(acc, ex, ey, r)
+        _radial(r, r_ref, edges, hist, ext)
+        counts[0] += 1
 
 
 @nb.njit(parallel=True, cache=True)
-def pair2d_stats(
-    pose_a: NDArray, pose_b: NDArray, sig_pos: NDArray, trig: tuple, z: NDArray, target: NDArray
-) -> NDArray:
-    """Statistics of C two-observer 2-D configurations.
+def pair2d_block(
+    pose_a: NDArray,
+    pose_b: NDArray,
+    sig_pos: NDArray,
+    trig: tuple,
+    z: NDArray,
+    target: NDArray,
+    hist_ref: tuple,
+) -> tuple[NDArray, NDArray]:
+    """Power sums of one block of C two-observer 2-D configurations.
 
     Parameters
     ----------
@@ -219,41 +196,61 @@ def pair2d_stats(
         :func:`trig_tables`: the rows of ``sin_tab`` / ``cos_tab`` holding
         ``sin/cos(sigma_h * z_heading)`` for A and B.
     z : (N, 6)
-        Standard-normal draws (A x, y, heading, B x, y, heading).
+        The block's standard-normal draws (A x, y, heading, B x, y, heading).
     target : (2,)
+    hist_ref : (r_ref (C,), edges, hist (C, B) uint32, ext (C, 2))
+        Reference radii, ``moments.HIST_EDGES``, and the histogram rows and extremes, which
+        the block's kept errors are added to (in place).
 
     Returns
     -------
-    (C, len(stat_names(2))) float64
+    counts (C, 3) int64 (n, n_behind, n_parallel), sums (C, K2) float64
     """
     trig_idx, sin_tab, cos_tab = trig
-    out = _stats_matrix(pose_a.shape[0], 2)
-    for k in nb.prange(pose_a.shape[0]):
-        err, m, n_behind, n_par = _pair2d_one(
-            pose_a[k], pose_b[k], sig_pos[k], trig_idx[k], (sin_tab, cos_tab), z, target
+    r_ref, edges, hist, ext = hist_ref
+    c = pose_a.shape[0]
+    sums = np.zeros((c, K2))
+    counts = np.zeros((c, 3), dtype=np.int64)
+    for k in nb.prange(c):
+        _pair2d_one(
+            pose_a[k],
+            pose_b[k],
+            sig_pos[k],
+            trig_idx[k],
+            (sin_tab, cos_tab),
+            z,
+            target,
+            (r_ref[k], edges, hist[k], ext[k]),
+            sums[k],
+            counts[k],
         )
-        _store(err, m, n_behind, n_par, 2, out[k])
-    return out
+    return counts, sums
 
 
 @nb.njit(cache=True)
 def _pair3d_one(
-    pa: NDArray, pb: NDArray, sig: tuple, rows: NDArray, tabs: tuple, z: NDArray, truth: NDArray
-) -> tuple[NDArray, int, int, int]:
-    """Errors of one 3-D configuration's draws (see :func:`pair3d_stats`); as :func:`_pair2d_one`.
+    pa: NDArray,
+    pb: NDArray,
+    sig: tuple,
+    rows: NDArray,
+    tabs: tuple,
+    z: NDArray,
+    truth: NDArray,
+    hist_ref: tuple,
+    acc: NDArray,
+    counts: NDArray,
+) -> None:
+    """One 3-D configuration's draws into its sums (see :func:`pair3d_block`).
 
-    ``sig`` holds the position noise (3,) of A and of B, m.
+    ``sig`` holds the position noise (3,) of A and of B, m; the rest as :func:`_pair2d_one`.
     """
     sin_tab, cos_tab = tabs
     spos_a, spos_b = sig
-    err = np.empty((z.shape[0], 3))
+    r_ref, edges, hist, ext = hist_ref
     sya, cya = np.sin(pa[3]), np.cos(pa[3])
     spa, cpa = np.sin(pa[4]), np.cos(pa[4])
     syb, cyb = np.sin(pb[3]), np.cos(pb[3])
     spb, cpb = np.sin(pb[4]), np.cos(pb[4])
-    m = 0
-    n_behind = 0
-    n_par = 0
     for i in range(z.shape[0]):
         a0 = pa[0] + spos_a[0] * z[i, 0]
         a1 = pa[1] + spos_a[1] * z[i, 1]
@@ -273,59 +270,137 @@ def _pair3d_one(
         e = ub0 * w0 + ub1 * w1 + ub2 * w2
         den = 1.0 - bb * bb
         if den < PARALLEL_SIN_TOL * PARALLEL_SIN_TOL:
-            n_par += 1
+            counts[2] += 1
             continue
         s = (bb * e - d) / den
         t = (e - bb * d) / den
         if s < 0 or t < 0:
-            n_behind += 1
+            counts[1] += 1
             continue
-        err[m, 0] = 0.5 * ((a0 + s * ua0) + (b0 + t * ub0)) - truth[0]
-        err[m, 1] = 0.5 * ((a1 + s * ua1) + (b1 + t * ub1)) - truth[1]
-        err[m, 2] = 0.5 * ((a2 + s * ua2) + (b2 + t * ub2)) - truth[2]
-        m += 1
-    return err, m, n_behind, n_par
+        ex = 0.5 * ((a0 + s * ua0) + (b0 + t * ub0)) - truth[0]
+        ey = 0.5 * ((a1 + s * ua1) + (b1 + t * ub1)) - truth[1]
+        ez = 0.5 * ((a2 + s * ua2) + (b2 + t * ub2)) - truth[2]
+        r = np.sqrt(ex * ex + ey * ey + ez * ez)
+        _acc3(acc, ex, ey, ez, r)
+        _radial(r, r_ref, edges, hist, ext)
+        counts[0] += 1
 
 
 @nb.njit(parallel=True, cache=True)
-def pair3d_stats(
+def pair3d_block(
     pose_a: NDArray,
     pose_b: NDArray,
-    sig_pos_a: NDArray,
-    sig_pos_b: NDArray,
+    sig_pos: tuple,
     trig: tuple,
     z: NDArray,
     truth: NDArray,
-) -> NDArray:
-    """Statistics of C two-observer 3-D least-squares configurations.
+    hist_ref: tuple,
+) -> tuple[NDArray, NDArray]:
+    """Power sums of one block of C two-observer 3-D least-squares configurations.
 
     Parameters
     ----------
     pose_a, pose_b : (C, 5)
         ``x_m, y_m, z_m, yaw_rad, pitch_rad``.
-    sig_pos_a, sig_pos_b : (C, 3)
+    sig_pos : (sig_pos_a (C, 3), sig_pos_b (C, 3))
         Position noise per axis, m.
     trig : (trig_idx (C, 4) int, sin_tab, cos_tab)
         :func:`trig_tables` of A's yaw, A's pitch, B's yaw and B's pitch noise.
     z : (N, 10)
-        Standard-normal draws (A x, y, z, yaw, pitch, then B).
+        The block's standard-normal draws (A x, y, z, yaw, pitch, then B).
     truth : (C, 3)
         Point each configuration's errors are taken from, m.
+    hist_ref : as :func:`pair2d_block`
 
     Returns
     -------
-    ndarray (C, len(stat_names(3)))
+    counts (C, 3) int64 (n, n_behind, n_parallel), sums (C, K3) float64
     """
     trig_idx, sin_tab, cos_tab = trig
-    out = _stats_matrix(pose_a.shape[0], 3)
-    for k in nb.prange(pose_a.shape[0]):
-        sig = (sig_pos_a[k], sig_pos_b[k])
-        tabs = (sin_tab, cos_tab)
-        err, m, n_behind, n_par = _pair3d_one(
-            pose_a[k], pose_b[k], sig, trig_idx[k], tabs, z, truth[k]
+    sig_pos_a, sig_pos_b = sig_pos
+    r_ref, edges, hist, ext = hist_ref
+    c = pose_a.shape[0]
+    sums = np.zeros((c, K3))
+    counts = np.zeros((c, 3), dtype=np.int64)
+    for k in nb.prange(c):
+        _pair3d_one(
+            pose_a[k],
+            pose_b[k],
+            (sig_pos_a[k], sig_pos_b[k]),
+            trig_idx[k],
+            (sin_tab, cos_tab),
+            z,
+            truth[k],
+            (r_ref[k], edges, hist[k], ext[k]),
+            sums[k],
+            counts[k],
         )
-        _store(err, m, n_behind, n_par, 3, out[k])
-    return out
+    return counts, sums
+
+
+@nb.njit(parallel=True, cache=True)
+def error_block(err: NDArray, hist_ref: tuple) -> tuple[NDArray, NDArray]:
+    """Power sums of given error clouds ``err`` (C, N, D), D = 2 or 3, NaN rows excluded.
+
+    ``hist_ref`` as :func:`pair2d_block`. Returns ``n (C,) int64, sums (C, K2 or K3)``.
+    """
+    r_ref, edges, hist, ext = hist_ref
+    c, n, dim = err.shape
+    sums = np.zeros((c, K2 if dim == 2 else K3))
+    kept = np.zeros(c, dtype=np.int64)
+    for k in nb.prange(c):
+        acc, h, x_ = sums[k], hist[k], ext[k]
+        ref = r_ref[k]
+        e = err[k]
+        for i in range(n):
+            x = e[i, 0]
+            y = e[i, 1]
+            zz = e[i, 2] if dim == 3 else 0.0
+            if not (np.isfinite(x) and np.isfinite(y) and np.isfinite(zz)):
+                continue
+            if dim == 2:
+                r = np.sqrt(x * x + y * y)
+                _acc2(acc, x, y, r)
+            else:
+                r = np.sqrt(x * x + y * y + zz * zz)
+                _acc3(acc, x, y, zz, r)
+            _radial(r, ref, edges, h, x_)
+            kept[k] += 1
+    return kept, sums
+
+
+@nb.njit(cache=True)
+def pair_sums(ra: NDArray, rb: NDArray) -> tuple[NDArray, NDArray]:
+    """Sums of paired radial errors (P, N) of two runs sharing their draws.
+
+    Over the draws both runs kept (``d = ra - rb``): returns ``n (P,)`` and
+    ``(sum d, sum d^2, sum ra, sum ra^2, sum d ra)`` (P, 5), in draw order.
+    """
+    p, n = ra.shape
+    out = np.zeros((p, 5))
+    cnt = np.zeros(p, dtype=np.int64)
+    for k in range(p):
+        for i in range(n):
+            a = ra[k, i]
+            b = rb[k, i]
+            if not (np.isfinite(a) and np.isfinite(b)):
+                continue
+            d = a - b
+            cnt[k] += 1
+            out[k, 0] += d
+            out[k, 1] += d * d
+            out[k, 2] += a
+            out[k, 3] += a * a
+            out[k, 4] += d * a
+    return cnt, out
+
+
+def new_histogram(n_configs: int) -> tuple[NDArray, NDArray]:
+    """Empty histogram rows (C, HIST_BINS + 2) uint32 and extremes (C, 2) (+inf, -inf)."""
+    hist = np.zeros((n_configs, HIST_EDGES.size + 1), dtype=np.uint32)
+    ext = np.empty((n_configs, 2))
+    ext[:, 0], ext[:, 1] = np.inf, -np.inf
+    return hist, ext
 
 
 def trig_tables(
@@ -345,51 +420,76 @@ def trig_tables(
     -------
     trig_idx (C, J) int64, sin_tab (T, N), cos_tab (T, N)
     """
-    keys: dict[tuple[float, int], int] = {}
-    idx = np.empty(sigmas_deg.shape, dtype=np.int64)
-    for c in range(sigmas_deg.shape[0]):
-        for j in range(sigmas_deg.shape[1]):
-            key = (float(sigmas_deg[c, j]), int(z_cols[j]))
-            idx[c, j] = keys.setdefault(key, len(keys))
-    ang = np.empty((len(keys), z.shape[0]))
-    for (s, col), row in keys.items():
-        ang[row] = np.radians(s) * z[:, col]
-    return idx, np.sin(ang), np.cos(ang)
+    sig = np.asarray(sigmas_deg, dtype=np.float64)
+    cols = np.broadcast_to(np.asarray(z_cols), sig.shape)
+    keys, inv = np.unique(np.column_stack([sig.ravel(), cols.ravel()]), axis=0, return_inverse=True)
+    ang = np.radians(keys[:, 0])[:, None] * z[:, keys[:, 1].astype(np.int64)].T
+    return inv.reshape(sig.shape).astype(np.int64), np.sin(ang), np.cos(ang)
 
 
-def run_pair2d(pairs: Pairs2D, z: NDArray, target: NDArray) -> dict[str, NDArray]:
-    """Kernel statistics of 2-D configurations (same arguments as ``mc2d.simulate_pair_2d``)."""
+def pair2d_sums(
+    pairs: Pairs2D, z: NDArray, target: NDArray, r_ref: NDArray, hist: NDArray, ext: NDArray
+) -> tuple[NDArray, NDArray]:
+    """Kernel sums of one block of 2-D configurations (arguments of ``mc2d.simulate_pair_2d``).
+
+    ``r_ref`` (C,) are the histogram reference radii; ``hist`` and ``ext``
+    (:func:`new_histogram`) get the block's radial errors added. Returns ``counts (C, 3)``
+    (n, n_behind, n_parallel) and ``sums (C, K2)``.
+    """
     pa, ha_deg, pb, hb_deg, sigma_pos_m, sigma_heading_deg = pairs
     pose_a = np.column_stack([pa, np.radians(ha_deg)])
     pose_b = np.column_stack([pb, np.radians(hb_deg)])
     sh = np.column_stack([sigma_heading_deg, sigma_heading_deg]).astype(float)
-    out = pair2d_stats(
+    return pair2d_block(
         np.ascontiguousarray(pose_a, dtype=float),
         np.ascontiguousarray(pose_b, dtype=float),
         np.ascontiguousarray(sigma_pos_m, dtype=float),
         trig_tables(sh, np.array([2, 5]), z),
         np.ascontiguousarray(z),
         np.asarray(target, float),
+        (np.ascontiguousarray(r_ref, dtype=float), HIST_EDGES, hist, ext),
     )
-    return dict(zip(stat_names(2), out.T, strict=True))
 
 
-def run_pair3d(
-    pose_a: NDArray, pose_b: NDArray, sig_a: NDArray, sig_b: NDArray, z: NDArray, truth: NDArray
-) -> dict[str, NDArray]:
-    """Kernel statistics of 3-D configurations (same arguments as ``mc3d.simulate_pair_3d``)."""
+def pair3d_sums(
+    pose_a: NDArray,
+    pose_b: NDArray,
+    sig: tuple[NDArray, NDArray],
+    z: NDArray,
+    truth: NDArray,
+    hist_ref: tuple[NDArray, NDArray, NDArray],
+) -> tuple[NDArray, NDArray]:
+    """Kernel sums of one block of 3-D configurations (arguments of ``mc3d.simulate_pair_3d``).
+
+    ``sig`` is ``(sig_a, sig_b)`` (C, 5) each; ``hist_ref`` is ``(r_ref, hist, ext)`` as
+    :func:`pair2d_sums`. Returns ``counts (C, 3)`` and ``sums (C, K3)``.
+    """
+    sig_a, sig_b = sig
+    r_ref, hist, ext = hist_ref
     pa = np.array(pose_a, dtype=float)
     pb = np.array(pose_b, dtype=float)
     pa[:, 3:5] = np.radians(pa[:, 3:5])
     pb[:, 3:5] = np.radians(pb[:, 3:5])
     sig_ang = np.column_stack([sig_a[:, 3], sig_a[:, 4], sig_b[:, 3], sig_b[:, 4]]).astype(float)
-    out = pair3d_stats(
+    return pair3d_block(
         pa,
         pb,
-        np.ascontiguousarray(sig_a[:, 0:3], dtype=float),
-        np.ascontiguousarray(sig_b[:, 0:3], dtype=float),
+        (
+            np.ascontiguousarray(sig_a[:, 0:3], dtype=float),
+            np.ascontiguousarray(sig_b[:, 0:3], dtype=float),
+        ),
         trig_tables(sig_ang, np.array([3, 4, 8, 9]), z),
         np.ascontiguousarray(z),
         np.ascontiguousarray(truth, dtype=float),
+        (np.ascontiguousarray(r_ref, dtype=float), HIST_EDGES, hist, ext),
     )
-    return dict(zip(stat_names(3), out.T, strict=True))
+
+
+def error_sums(
+    err: NDArray, r_ref: NDArray, hist: NDArray, ext: NDArray
+) -> tuple[NDArray, NDArray]:
+    """:func:`error_block` of error clouds (C, N, D); returns ``n (C,)`` and ``sums``."""
+    return error_block(
+        np.ascontiguousarray(err, dtype=float),
+        (np.ascontiguousarray(r_ref, dtype=float), HIST_EDGES, hist, ext),
+    )

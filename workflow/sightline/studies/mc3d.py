@@ -5,27 +5,33 @@ pitch positive up (= elevation). Noise is added to each observer's position (per
 yaw and pitch; each draw is intersected by least squares (two lines: the midpoint of their
 common perpendicular, identical to Eq. 2-29). Errors are taken about the zero-error solution
 (the true lines' least-squares point, which is the target when the true lines meet).
+
+As in :mod:`sightline.studies.mc2d`, each study is a chunk step (``*_chunk(cfg, blocks)``) and
+a gather step (``*_gather(cfg, tables)``); ``mc3d_static(cfg)`` etc. run both in this process.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 import polars as pl
 from numpy.typing import NDArray
 
 from sightline.settings.studies import Mc3dMoving, Mc3dNoiseSweep, Mc3dStatic
+from sightline.studies import blocks as B
+from sightline.studies import moments as M
 from sightline.studies.common import (
     closest_points_two_3d,
     gaussian_mean_norm,
     grid,
     noisy_sincos,
-    standard_draws,
+    radial_stats,
     unit_2d,
     unit_3d,
 )
-from sightline.studies.kernels import run_pair3d
+from sightline.studies.mc2d import Tables, kernels
 from sightline.uncertainty import (
     cov_from_sigmas,
     crlb_bearing_3d,
@@ -45,7 +51,7 @@ def _noisy_dirs(yaw_deg, pitch_deg, s_yaw, s_pitch, z_yaw, z_pitch) -> NDArray:
     return np.stack([cp * sy, cp * cy, sp], axis=-1)
 
 
-def simulate_pair_3d(
+def pair_3d(
     pose_a: NDArray,
     pose_b: NDArray,
     sig_a: NDArray,
@@ -68,7 +74,7 @@ def simulate_pair_3d(
 
     Returns
     -------
-    err (C, N, 3), n_behind (C,), n_parallel (C,)
+    err (C, N, 3), behind (C, N) bool, parallel (C, N) bool
         NaN rows for solutions behind an observer (negative range to the closest point) or
         from parallel lines.
     """
@@ -80,6 +86,20 @@ def simulate_pair_3d(
     err = 0.5 * (ca + cb) - truth[:, None, :]
     behind = ~parallel & ((s < 0) | (t < 0))
     err[behind | parallel] = np.nan
+    return err, behind, parallel
+
+
+def simulate_pair_3d(
+    pose_a: NDArray,
+    pose_b: NDArray,
+    sig_a: NDArray,
+    sig_b: NDArray,
+    z: NDArray,
+    truth: NDArray,
+) -> tuple[NDArray, NDArray, NDArray]:
+    """:func:`pair_3d` with the exclusions counted: ``err (C, N, 3), n_behind (C,),
+    n_parallel (C,)``."""
+    err, behind, parallel = pair_3d(pose_a, pose_b, sig_a, sig_b, z, truth)
     return err, behind.sum(axis=-1), parallel.sum(axis=-1)
 
 
@@ -91,8 +111,8 @@ def zero_error_point(pose_a: NDArray, pose_b: NDArray) -> NDArray:
     return 0.5 * (ca + cb)
 
 
-def _bounds(pose_a, pose_b, sig_a, sig_b, truth) -> dict[str, NDArray]:
-    """First-order LS covariance and Cramer-Rao bound columns for configurations (C,)."""
+def _lines(pose_a, pose_b, sig_a, sig_b) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray]:
+    """Observer points and directions (C, 2, 3), position covariances, angle sigmas (rad)."""
     pts = np.stack([pose_a[:, 0:3], pose_b[:, 0:3]], axis=-2)
     dirs = np.stack(
         [
@@ -102,8 +122,25 @@ def _bounds(pose_a, pose_b, sig_a, sig_b, truth) -> dict[str, NDArray]:
         axis=-2,
     )
     sig = np.stack([sig_a, sig_b], axis=-2)  # (C, 2, 5)
-    cov_pos = cov_from_sigmas(sig[..., 0:3])
-    s_az, s_el = np.radians(sig[..., 3]), np.radians(sig[..., 4])
+    return (
+        pts,
+        dirs,
+        cov_from_sigmas(sig[..., 0:3]),
+        np.radians(sig[..., 3]),
+        np.radians(sig[..., 4]),
+    )
+
+
+def _predicted_sigma(pose_a, pose_b, sig_a, sig_b) -> NDArray:
+    """First-order total sigma ``sqrt(trace)`` of the LS point of configurations (C,), m."""
+    pts, dirs, cov_pos, s_az, s_el = _lines(pose_a, pose_b, sig_a, sig_b)
+    pred = ls_covariance_3d(pts, dirs, cov_pos, s_az**2, s_el**2)
+    return np.sqrt(np.trace(pred, axis1=-2, axis2=-1))
+
+
+def _bounds(pose_a, pose_b, sig_a, sig_b, truth) -> dict[str, NDArray]:
+    """First-order LS covariance and Cramer-Rao bound columns for configurations (C,)."""
+    pts, dirs, cov_pos, s_az, s_el = _lines(pose_a, pose_b, sig_a, sig_b)
     pred = ls_covariance_3d(pts, dirs, cov_pos, s_az**2, s_el**2)
     crlb = crlb_bearing_3d(truth, pts, s_az, s_el, cov_pos)
     out: dict[str, NDArray] = {}
@@ -116,11 +153,56 @@ def _bounds(pose_a, pose_b, sig_a, sig_b, truth) -> dict[str, NDArray]:
     return out
 
 
-def _run(pose_a, pose_b, sig_a, sig_b, z, truth) -> dict[str, NDArray]:
-    """Statistics (compiled kernel) and bounds of configurations (C,)."""
-    cols = run_pair3d(pose_a, pose_b, sig_a, sig_b, z, truth)
-    cols.update(_bounds(pose_a, pose_b, sig_a, sig_b, truth))
-    cols["n_total"] = np.full(pose_a.shape[0], z.shape[0])
+class Configs3d(NamedTuple):
+    """C two-observer 3-D configurations: poses and noise (C, 5) of A and B, truth (C, 3)."""
+
+    pose_a: NDArray
+    pose_b: NDArray
+    sig_a: NDArray
+    sig_b: NDArray
+    truth: NDArray
+
+
+def _draws(cfg: Any, blocks: range):
+    return B.blocks_of(int(cfg.seed), int(cfg.iterations), int(cfg.block_draws), 10, blocks)
+
+
+def _reference_3d(c: Configs3d) -> NDArray:
+    """Histogram reference radii: the first-order sigma of each configuration."""
+    return M.reference_radius(_predicted_sigma(c.pose_a, c.pose_b, c.sig_a, c.sig_b))
+
+
+def sweep_chunk(cfg: Any, blocks: range, c: Configs3d) -> dict[str, pl.DataFrame]:
+    """Kernel sums (table ``sums``) and radial histograms (``hist``) of 3-D configurations."""
+    k = kernels()
+    r_ref = _reference_3d(c)
+    hist, ext = k.new_histogram(len(r_ref))
+    frames = []
+    for b, z in _draws(cfg, blocks):
+        counts, sums = k.pair3d_sums(
+            c.pose_a, c.pose_b, (c.sig_a, c.sig_b), z, c.truth, (r_ref, hist, ext)
+        )
+        frames.append(M.sums_frame(b, counts, sums, 3))
+    sums = pl.concat(frames) if frames else M.empty_sums(3)
+    return {"sums": sums, "hist": M.hist_frame(hist, ext)}
+
+
+def sweep_stats(cfg: Any, tables: Tables, c: Configs3d, what: str) -> dict[str, NDArray]:
+    """Statistics (``moments.stat_names(3)``) and bounds of configurations from the chunks."""
+    cols = M.cloud_stats(
+        pl.concat(list(tables["sums"])),
+        tables["hist"],
+        _reference_3d(c),
+        B.n_blocks(int(cfg.iterations), int(cfg.block_draws)),
+        3,
+        what,
+    )
+    return _with_bounds(cols, c, int(cfg.iterations))
+
+
+def _with_bounds(cols: dict[str, NDArray], c: Configs3d, iterations: int) -> dict[str, NDArray]:
+    cols.update(_bounds(c.pose_a, c.pose_b, c.sig_a, c.sig_b, c.truth))
+    cols["n_total"] = np.full(c.pose_a.shape[0], iterations)
     cols["n_excluded"] = cols["n_behind"] + cols["n_parallel"]
     return cols
 
@@ -133,6 +215,43 @@ def _int_cols(df: pl.DataFrame) -> pl.DataFrame:
 # --------------------------------------------------------------------------------------------
 # 5.2.1 static scenarios
 # --------------------------------------------------------------------------------------------
+
+
+def _static_configs(cfg: Mc3dStatic) -> Configs3d:
+    pose_a = np.array([sc.A for sc in cfg.scenarios], float)
+    pose_b = np.array([sc.B for sc in cfg.scenarios], float)
+    sig = np.array([*cfg.sigma_position_m, cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
+    sig_a = np.tile(sig, (len(pose_a), 1))
+    return Configs3d(pose_a, pose_b, sig_a, sig_a.copy(), zero_error_point(pose_a, pose_b))
+
+
+def mc3d_static_chunk(cfg: Mc3dStatic, blocks: range) -> dict[str, pl.DataFrame]:
+    """The raw errors of every scenario in ``blocks`` (table ``samples``)."""
+    c = _static_configs(cfg)
+    frames = [B.samples_frame(b, *pair_3d(*c[:4], z, c.truth)) for b, z in _draws(cfg, blocks)]
+    return {"samples": pl.concat(frames) if frames else B.empty_samples(3)}
+
+
+def mc3d_static_gather(cfg: Mc3dStatic, tables: Tables) -> tuple[pl.DataFrame, dict[str, NDArray]]:
+    """Section 5.2.1 from the chunks' raw errors (see :func:`mc3d_static`)."""
+    names = [str(s.name) for s in cfg.scenarios]
+    c = _static_configs(cfg)
+    n_blocks = B.n_blocks(int(cfg.iterations), int(cfg.block_draws))
+    err, status = B.gather_samples(tables["samples"], n_blocks, len(names), 3, "mc3d_static")
+    st = radial_stats(err)
+    st["n_behind"] = np.sum(status == B.BEHIND, axis=-1)
+    st["n_parallel"] = np.sum(status == B.PARALLEL, axis=-1)
+    cols = _with_bounds({k: st[k] for k in M.stat_names(3)}, c, int(cfg.iterations))
+    df = pl.DataFrame(
+        {
+            "scenario": names,
+            "truth_x_m": c.truth[:, 0],
+            "truth_y_m": c.truth[:, 1],
+            "truth_z_m": c.truth[:, 2],
+            **{k: np.asarray(v) for k, v in cols.items()},
+        }
+    )
+    return _int_cols(df), {name: err[i] for i, name in enumerate(names)}
 
 
 def mc3d_static(cfg: Mc3dStatic) -> tuple[pl.DataFrame, dict[str, NDArray]]:
@@ -148,39 +267,12 @@ def mc3d_static(cfg: Mc3dStatic) -> tuple[pl.DataFrame, dict[str, NDArray]]:
     summary : polars.DataFrame
         One row per scenario: the zero-error point, per-axis RMS about it (the report's "RMS
         error", Figures 5-28/33/37/41) with SEs, per-axis sigma, mean radial error, median,
-        CEP95, exclusions, the first-order prediction and the Cramer-Rao bound per axis.
+        CEP95 (exact sample quantiles), exclusions, the first-order prediction and the
+        Cramer-Rao bound per axis.
     samples : dict
-        ``{scenario name: err (N, 3)}`` for the PDF figures.
+        ``{scenario name: err (N, 3)}`` for the PDF figures (NaN rows: excluded draws).
     """
-    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
-    names = [str(s.name) for s in cfg.scenarios]
-    pose_a = np.array([s.A for s in cfg.scenarios], float)
-    pose_b = np.array([s.B for s in cfg.scenarios], float)
-    sig = np.array([*cfg.sigma_position_m, cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
-    sig_a = np.tile(sig, (len(names), 1))
-    truth = zero_error_point(pose_a, pose_b)
-    cols = _run(pose_a, pose_b, sig_a, sig_a.copy(), z, truth)
-    df = pl.DataFrame(
-        {
-            "scenario": names,
-            "truth_x_m": truth[:, 0],
-            "truth_y_m": truth[:, 1],
-            "truth_z_m": truth[:, 2],
-            **{k: np.asarray(v) for k, v in cols.items()},
-        }
-    )
-    samples = {}
-    for i, name in enumerate(names):
-        err, _, _ = simulate_pair_3d(
-            pose_a[i : i + 1],
-            pose_b[i : i + 1],
-            sig_a[i : i + 1],
-            sig_a[i : i + 1],
-            z,
-            truth[i : i + 1],
-        )
-        samples[name] = err[0]
-    return _int_cols(df), samples
+    return B.run_in_process(mc3d_static_chunk, mc3d_static_gather, cfg)
 
 
 #: Columns the ``mc3d_static`` table leads with: our per-axis RMS, then the report's.
@@ -238,6 +330,44 @@ def paper_first(df: pl.DataFrame) -> pl.DataFrame:
 # --------------------------------------------------------------------------------------------
 
 
+def _noise_sweep_configs(cfg: Mc3dNoiseSweep) -> tuple[dict[str, Any], Configs3d]:
+    """Every (sweep, level): its table columns and configuration (only A noisy)."""
+    levels = grid(cfg.level_start, cfg.level_stop, cfg.level_step)
+    n, n_s = len(levels), len(cfg.sweeps)
+    pa = np.tile(np.asarray(cfg.observer_a, float), (n * n_s, 1))
+    pb = np.tile(np.asarray(cfg.observer_b, float), (n * n_s, 1))
+    sig_a = np.zeros((n * n_s, 5))
+    for i, sweep in enumerate(cfg.sweeps):
+        rows = slice(i * n, (i + 1) * n)
+        if sweep == "xy_position_m":
+            sig_a[rows, 0] = sig_a[rows, 1] = levels
+        elif sweep == "z_position_m":
+            sig_a[rows, 2] = levels
+        elif sweep == "yaw_deg":
+            sig_a[rows, 3] = levels
+        elif sweep == "pitch_deg":
+            sig_a[rows, 4] = levels
+        else:
+            raise ValueError(
+                f"studies.mc3d_noise_sweep.sweeps: unknown sweep {sweep!r}; expected one of "
+                f"{SWEEPS}"
+            )
+    meta = {"sweep": [s for s in cfg.sweeps for _ in range(n)], "level": np.tile(levels, n_s)}
+    return meta, Configs3d(pa, pb, sig_a, np.zeros_like(sig_a), zero_error_point(pa, pb))
+
+
+def mc3d_noise_sweep_chunk(cfg: Mc3dNoiseSweep, blocks: range) -> dict[str, pl.DataFrame]:
+    """Kernel sums and histograms of every (sweep, level) in ``blocks``."""
+    return sweep_chunk(cfg, blocks, _noise_sweep_configs(cfg)[1])
+
+
+def mc3d_noise_sweep_gather(cfg: Mc3dNoiseSweep, tables: Tables) -> pl.DataFrame:
+    """Section 5.2.2 from the chunks' tables (see :func:`mc3d_noise_sweep`)."""
+    meta, c = _noise_sweep_configs(cfg)
+    cols = sweep_stats(cfg, tables, c, "mc3d_noise_sweep")
+    return _int_cols(pl.DataFrame({**meta, **cols}))
+
+
 def mc3d_noise_sweep(cfg: Mc3dNoiseSweep) -> pl.DataFrame:
     """Section 5.2.2: one input of observer A swept at a time, B noise-free.
 
@@ -254,31 +384,7 @@ def mc3d_noise_sweep(cfg: Mc3dNoiseSweep) -> pl.DataFrame:
         information of an estimator that trusts B completely; the unweighted least squares
         does not, which is why it stays far above the bound in some sweeps).
     """
-    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
-    levels = grid(cfg.level_start, cfg.level_stop, cfg.level_step)
-    n = len(levels)
-    pa = np.tile(np.asarray(cfg.observer_a, float), (n, 1))
-    pb = np.tile(np.asarray(cfg.observer_b, float), (n, 1))
-    truth = zero_error_point(pa, pb)
-    frames = []
-    for sweep in cfg.sweeps:
-        sig_a = np.zeros((n, 5))
-        if sweep == "xy_position_m":
-            sig_a[:, 0] = sig_a[:, 1] = levels
-        elif sweep == "z_position_m":
-            sig_a[:, 2] = levels
-        elif sweep == "yaw_deg":
-            sig_a[:, 3] = levels
-        elif sweep == "pitch_deg":
-            sig_a[:, 4] = levels
-        else:
-            raise ValueError(
-                f"studies.mc3d_noise_sweep.sweeps: unknown sweep {sweep!r}; expected one of "
-                f"{SWEEPS}"
-            )
-        cols = _run(pa, pb, sig_a, np.zeros((n, 5)), z, truth)
-        frames.append(pl.DataFrame({"sweep": [sweep] * n, "level": levels, **cols}))
-    return _int_cols(pl.concat(frames))
+    return B.run_in_process(mc3d_noise_sweep_chunk, mc3d_noise_sweep_gather, cfg)
 
 
 # --------------------------------------------------------------------------------------------
@@ -307,6 +413,46 @@ def moving_geometry(
     return poses[0], poses[1]
 
 
+def _moving_configs(cfg: Mc3dMoving) -> tuple[dict[str, Any], Configs3d]:
+    """Every (variant, radius, angle): its table columns and configuration."""
+    target = np.asarray(cfg.target_m, float)
+    radii = grid(cfg.radius_start_m, cfg.radius_stop_m, cfg.radius_step_m)
+    angles = grid(cfg.angle_start_deg, cfg.angle_stop_deg, cfg.angle_step_deg)
+    sp = np.asarray(cfg.sigma_position_m, float)
+    so = np.array([cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
+    sig = {
+        "both": np.concatenate([sp, so]),
+        "location_only": np.concatenate([sp, 0 * so]),
+        "orientation_only": np.concatenate([0 * sp, so]),
+    }
+    geo = [moving_geometry(target, float(cfg.centre_bearing_deg), float(r), angles) for r in radii]
+    pa = np.concatenate([g[0] for g in geo])
+    pb = np.concatenate([g[1] for g in geo])
+    n_v, n_cfg = len(VARIANTS_3D), len(pa)
+    s = np.repeat(np.stack([sig[v] for v in VARIANTS_3D]), n_cfg, axis=0)
+    meta = {
+        "radius_m": np.tile(np.repeat(radii, len(angles)), n_v),
+        "angle_deg": np.tile(np.tile(angles, len(radii)), n_v),
+        "variant": [v for v in VARIANTS_3D for _ in range(n_cfg)],
+    }
+    configs = Configs3d(
+        np.tile(pa, (n_v, 1)), np.tile(pb, (n_v, 1)), s, s.copy(), np.tile(target, (n_v * n_cfg, 1))
+    )
+    return meta, configs
+
+
+def mc3d_moving_chunk(cfg: Mc3dMoving, blocks: range) -> dict[str, pl.DataFrame]:
+    """Kernel sums and histograms of every (variant, radius, angle) in ``blocks``."""
+    return sweep_chunk(cfg, blocks, _moving_configs(cfg)[1])
+
+
+def mc3d_moving_gather(cfg: Mc3dMoving, tables: Tables) -> pl.DataFrame:
+    """Section 5.2.3 from the chunks' tables (see :func:`mc3d_moving`)."""
+    meta, c = _moving_configs(cfg)
+    cols = sweep_stats(cfg, tables, c, "mc3d_moving")
+    return _int_cols(pl.DataFrame({**meta, **cols})).sort(["variant", "radius_m", "angle_deg"])
+
+
 def mc3d_moving(cfg: Mc3dMoving) -> pl.DataFrame:
     """Section 5.2.3: observers on circles of growing radius, angle between them swept.
 
@@ -322,35 +468,7 @@ def mc3d_moving(cfg: Mc3dMoving) -> pl.DataFrame:
         mean radial error (the report's "mean RMS error"), RMS, median, CEP95, overall sigma,
         the first-order prediction and the Cramer-Rao bound, exclusions.
     """
-    z = standard_draws(int(cfg.seed), int(cfg.iterations), 10)
-    target = np.asarray(cfg.target_m, float)
-    radii = grid(cfg.radius_start_m, cfg.radius_stop_m, cfg.radius_step_m)
-    angles = grid(cfg.angle_start_deg, cfg.angle_stop_deg, cfg.angle_step_deg)
-    sp = np.asarray(cfg.sigma_position_m, float)
-    so = np.array([cfg.sigma_yaw_deg, cfg.sigma_pitch_deg], float)
-    sig = {
-        "both": np.concatenate([sp, so]),
-        "location_only": np.concatenate([sp, 0 * so]),
-        "orientation_only": np.concatenate([0 * sp, so]),
-    }
-    frames = []
-    n = len(angles)
-    for variant in VARIANTS_3D:
-        s = np.tile(sig[variant], (n, 1))
-        for r in radii:
-            pa, pb = moving_geometry(target, float(cfg.centre_bearing_deg), float(r), angles)
-            cols = _run(pa, pb, s, s.copy(), z, np.tile(target, (n, 1)))
-            frames.append(
-                pl.DataFrame(
-                    {
-                        "radius_m": np.full(n, r),
-                        "angle_deg": angles,
-                        "variant": [variant] * n,
-                        **cols,
-                    }
-                )
-            )
-    return _int_cols(pl.concat(frames)).sort(["variant", "radius_m", "angle_deg"])
+    return B.run_in_process(mc3d_moving_chunk, mc3d_moving_gather, cfg)
 
 
 def covariance_mapping_3d(static: pl.DataFrame, moving: pl.DataFrame) -> pl.DataFrame:

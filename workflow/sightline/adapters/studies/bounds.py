@@ -12,8 +12,10 @@ import polars as pl
 
 from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
+    ChunkedStudy,
     SingleFrameStudy,
     named,
+    run_chunk,
     run_single,
     study_settings,
     write_frame,
@@ -26,11 +28,15 @@ from sightline.studies import figures, mc2d, mc3d, pages
 #: Figure roles of ``covariance_mapping`` -> output names.
 COVARIANCE_FIGURES = {"predicted": "fig_predicted", "diff": "fig_diff", "three_d": "fig_3d"}
 
-#: Engine, figures and page of the rule ``efficiency``.
+#: The chunk step of the rule ``efficiency_chunk``.
+EFFICIENCY_CHUNK = ChunkedStudy("efficiency", Efficiency, eff.efficiency_chunk)
+
+#: Gather, figures and page of the rule ``efficiency``.
 EFFICIENCY = SingleFrameStudy(
     "efficiency",
     Efficiency,
-    eff.efficiency,
+    eff.efficiency_gather,
+    ("sums",),
     lambda df, p, out: figures.efficiency(df, out.fig),
     pages.efficiency,
 )
@@ -49,6 +55,11 @@ def run_covariance_mapping(input, output, params, log) -> None:  # noqa: A002
         images = figures.covariance_mapping(cm, cm3, named(output, COVARIANCE_FIGURES))
         write_study_page(output.html, pages.covariance_mapping(cm, cm3, cfg), images)
         logger.info("covariance_mapping: %d 2-D rows, %d 3-D rows", cm.height, cm3.height)
+
+
+def run_efficiency_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``efficiency_chunk``: the sums of one chunk's blocks."""
+    run_chunk(EFFICIENCY_CHUNK, output, params, wildcards, log)
 
 
 def run_efficiency(input, output, params, log) -> None:  # noqa: A002

@@ -7,8 +7,11 @@ from __future__ import annotations
 
 from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
+    ChunkedStudy,
     SingleFrameStudy,
+    chunk_tables,
     named,
+    run_chunk,
     run_single,
     study_settings,
     write_frame,
@@ -41,11 +44,19 @@ ANGLE_SWEEP_FIGURES = {
     "compare": "fig_compare",
 }
 
-#: Engine, figures and page of the rule ``angle_sweep_2d``.
+#: The chunk steps of the rules ``*_chunk``.
+CHUNKS = {
+    "mc2d_static": ChunkedStudy("mc2d_static", Mc2dStatic, mc2d.mc2d_static_chunk),
+    "mc2d_distance": ChunkedStudy("mc2d_distance", Mc2dDistance, mc2d.mc2d_distance_chunk),
+    "angle_sweep_2d": ChunkedStudy("angle_sweep_2d", AngleSweep2d, mc2d.angle_sweep_2d_chunk),
+}
+
+#: Gather, figures and page of the rule ``angle_sweep_2d``.
 ANGLE_SWEEP_2D = SingleFrameStudy(
     "angle_sweep_2d",
     AngleSweep2d,
-    mc2d.angle_sweep_2d,
+    mc2d.angle_sweep_2d_gather,
+    ("sums", "hist"),
     lambda df, p, out: figures.variant_sweeps(
         "angle_sweep_2d",
         df,
@@ -57,12 +68,28 @@ ANGLE_SWEEP_2D = SingleFrameStudy(
 )
 
 
+def run_mc2d_static_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``mc2d_static_chunk``: the raw errors of one chunk's blocks."""
+    run_chunk(CHUNKS["mc2d_static"], output, params, wildcards, log)
+
+
+def run_mc2d_distance_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``mc2d_distance_chunk``: sums, histograms and pair sums of one chunk's blocks."""
+    run_chunk(CHUNKS["mc2d_distance"], output, params, wildcards, log)
+
+
+def run_angle_sweep_2d_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``angle_sweep_2d_chunk``: sums and histograms of one chunk's blocks."""
+    run_chunk(CHUNKS["angle_sweep_2d"], output, params, wildcards, log)
+
+
 def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.1: ``mc2d_static`` table, cloud and histograms (Figures 5-4..5-9)."""
     cfg, raw = study_settings(params, Mc2dStatic, "mc2d_static")
     with stage_log(log, "mc2d_static") as logger:
-        df, samples = mc2d.mc2d_static(cfg)
-        write_frame(df, output.parquet, output.csv, "mc2d_static", raw, input)
+        tables = chunk_tables(input, ["samples"], "mc2d_static", raw)
+        df, samples = mc2d.mc2d_static_gather(cfg, tables)
+        write_frame(df, output.parquet, output.csv, "mc2d_static", raw, input, ["samples"])
         images = figures.mc2d_static(samples, cfg, named(output, MC2D_STATIC_FIGURES))
         write_study_page(output.html, pages.mc2d_static(df, cfg), images)
         logger.info("mc2d_static: %d variants, %d draws", df.height, cfg.iterations)
@@ -71,10 +98,13 @@ def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
 def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
     """Section 5.1.2: the twelve runs, the position-error bias and its share (Figs 5-13..5-16)."""
     cfg, raw = study_settings(params, Mc2dDistance, "mc2d_distance")
+    tables = ("sums", "hist", "pairs")
     with stage_log(log, "mc2d_distance") as logger:
-        runs, bias = mc2d.mc2d_distance(cfg)
-        write_frame(runs, output.parquet, output.csv, "mc2d_distance", raw, input)
-        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", raw, input)
+        runs, bias = mc2d.mc2d_distance_gather(
+            cfg, chunk_tables(input, tables, "mc2d_distance", raw)
+        )
+        write_frame(runs, output.parquet, output.csv, "mc2d_distance", raw, input, tables)
+        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", raw, input, tables)
         images = figures.mc2d_distance(
             runs, bias, int(cfg.figure_5_13_run), named(output, MC2D_DISTANCE_FIGURES)
         )

@@ -11,9 +11,12 @@ import yaml
 
 from sightline.adapters.common import stage_log
 from sightline.adapters.studies.writing import (
+    ChunkedStudy,
     SingleFrameStudy,
-    inputs_of,
+    chunk_tables,
     named,
+    recorded_inputs,
+    run_chunk,
     run_single,
     study_settings,
     write_study_page,
@@ -32,19 +35,30 @@ MOVING_FIGURES = {
     "compare": "fig_bounds",
 }
 
-#: Engine, figures and page of the rule ``mc3d_noise_sweep``.
+#: The chunk steps of the rules ``*_chunk``.
+CHUNKS = {
+    "mc3d_static": ChunkedStudy("mc3d_static", Mc3dStatic, mc3d.mc3d_static_chunk),
+    "mc3d_noise_sweep": ChunkedStudy(
+        "mc3d_noise_sweep", Mc3dNoiseSweep, mc3d.mc3d_noise_sweep_chunk
+    ),
+    "mc3d_moving": ChunkedStudy("mc3d_moving", Mc3dMoving, mc3d.mc3d_moving_chunk),
+}
+
+#: Gather, figures and page of the rule ``mc3d_noise_sweep``.
 NOISE_SWEEP = SingleFrameStudy(
     "mc3d_noise_sweep",
     Mc3dNoiseSweep,
-    mc3d.mc3d_noise_sweep,
+    mc3d.mc3d_noise_sweep_gather,
+    ("sums", "hist"),
     lambda df, p, out: figures.mc3d_noise_sweep(df, p.sweeps, list(out.figs)),
     lambda df, p: pages.mc3d_noise_sweep(df),
 )
-#: Engine, figures and page of the rule ``mc3d_moving``.
+#: Gather, figures and page of the rule ``mc3d_moving``.
 MOVING = SingleFrameStudy(
     "mc3d_moving",
     Mc3dMoving,
-    mc3d.mc3d_moving,
+    mc3d.mc3d_moving_gather,
+    ("sums", "hist"),
     lambda df, p, out: figures.variant_sweeps(
         "mc3d_moving", df, "radius_m", ("both", "location_only"), named(out, MOVING_FIGURES)
     ),
@@ -69,13 +83,30 @@ def read_paper_rms(paper_file: str) -> dict[str, list[float]]:
         ) from exc
 
 
+def run_mc3d_static_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``mc3d_static_chunk``: the raw errors of one chunk's blocks."""
+    run_chunk(CHUNKS["mc3d_static"], output, params, wildcards, log)
+
+
+def run_mc3d_noise_sweep_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``mc3d_noise_sweep_chunk``: sums and histograms of one chunk's blocks."""
+    run_chunk(CHUNKS["mc3d_noise_sweep"], output, params, wildcards, log)
+
+
+def run_mc3d_moving_chunk(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Rule ``mc3d_moving_chunk``: sums and histograms of one chunk's blocks."""
+    run_chunk(CHUNKS["mc3d_moving"], output, params, wildcards, log)
+
+
 def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
     """Section 5.2.1: ``mc3d_static`` with the report's RMS values side by side."""
     cfg, raw = study_settings(params, Mc3dStatic, "mc3d_static")
     with stage_log(log, "mc3d_static") as logger:
-        df, samples = mc3d.mc3d_static(cfg)
+        tables = chunk_tables(input, ["samples"], "mc3d_static", raw)
+        df, samples = mc3d.mc3d_static_gather(cfg, tables)
         df = mc3d.with_paper_rms(df, read_paper_rms(input.paper))
-        write_parquet(df, output.parquet, "mc3d_static", raw, inputs_of(input))
+        inputs = recorded_inputs(input, ["samples"])
+        write_parquet(df, output.parquet, "mc3d_static", raw, inputs)
         df = mc3d.paper_first(df)
         write_csv(df, output.csv)
         names = [s.name for s in cfg.scenarios]
