@@ -1,5 +1,5 @@
 """The Chapter 5 study rules under Snakemake (tiny draws, a temporary output folder): one chunk
-and seven chunks per study give byte-identical results."""
+and seven chunks per study give byte-identical CSVs and the same tables."""
 
 from __future__ import annotations
 
@@ -13,6 +13,8 @@ import polars as pl
 import pytest
 import yaml
 from support import REPO_ROOT, tiny_studies
+
+from sightline.provenance import read_provenance
 
 ROOT = REPO_ROOT
 FULL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
@@ -71,7 +73,7 @@ def test_studies_give_the_same_bytes_for_one_and_seven_chunks(tmp_path):
     sim, data = tmp_path / "reports" / "simulations", tmp_path / "inter" / "studies"
     log1 = snakemake(tmp_path, 1)
     first = {p.name: p.read_bytes() for p in sorted(sim.glob("*.csv"))}
-    first_parquet = {p.name: p.read_bytes() for p in sorted(data.glob("*.parquet"))}
+    first_parquet = {p.name: pl.read_parquet(p) for p in sorted(data.glob("*.parquet"))}
     assert len(first) == 10 and len(first_parquet) == 10
     chunk_jobs = Counter(re.findall(r"^(?:local)?rule (\w+)_chunk:", log1, re.M))
     assert chunk_jobs == {s: 1 for s in STUDIES}
@@ -82,7 +84,12 @@ def test_studies_give_the_same_bytes_for_one_and_seven_chunks(tmp_path):
     assert chunk_jobs == {s: 7 for s in STUDIES}, log7[-3000:]
     assert (data / "chunks" / "mc3d_moving" / "6of7.sums.parquet").exists()
     assert {p.name: p.read_bytes() for p in sorted(sim.glob("*.csv"))} == first
-    assert {p.name: p.read_bytes() for p in sorted(data.glob("*.parquet"))} == first_parquet
+    # the tables too (their provenance records name the chunk files they were gathered from)
+    again = {p.name: pl.read_parquet(p) for p in sorted(data.glob("*.parquet"))}
+    assert again.keys() == first_parquet.keys()
+    assert all(again[k].equals(first_parquet[k]) for k in again)
+    record = read_provenance(data / "mc3d_moving.parquet")
+    assert sum("mc3d_moving/" in p and "of7." in p for p in record["inputs"]) == 14
 
     assert (sim / "mc2d_static_radial_zero_orientation_90deg.png").exists()
     df = pl.read_csv(sim / "mc2d_static.csv")

@@ -10,6 +10,7 @@ from pathlib import Path
 from sightline import dag
 from sightline.adapters.runner import code_param as code_of
 from sightline.adapters.runner import run_stage
+from sightline.records import register_sessions, sidecar_path, tag_config, tagged
 from sightline.sessions.discovery import (
     SESSION_ID,
     discover_sessions,
@@ -24,6 +25,11 @@ CONFIG_SCHEMA = load_schema("config.schema.json")
 SESSIONS = discover_sessions(
     RAW, config, CONFIG_SCHEMA
 )  # bad params: that session fails alone
+# Provenance (sightline.records): config sections passed as params know which section they
+# are, and each session's jobs record its session.yaml, so that `sightline audit` can compare
+# a record with today's config and session files.
+tag_config(config)
+register_sessions(SESSIONS)
 
 # Job sizes (docs/cluster.md, "Sizing jobs"): each stage declares `threads:` and
 # `resources:` (mem_mb in MB, runtime in minutes) measured with scripts/size_jobs.py; the
@@ -69,7 +75,18 @@ def session_params(session, section):
         _SESSION_CONFIGS[session] = session_config(
             config, SESSIONS[session], CONFIG_SCHEMA
         )
-    return _SESSION_CONFIGS[session][section]
+    return tagged(_SESSION_CONFIGS[session][section], section, session)
+
+
+def with_record(**outputs):
+    """Named outputs, each with its provenance sidecar `<name>_record` (`<path>.provenance.json`):
+    the record of a file whose format has no place for one (CSV), written by the same job.
+    """
+    out = {}
+    for name, path in outputs.items():
+        out[name] = path
+        out[f"{name}_record"] = str(sidecar_path(path))
+    return out
 
 
 def report_failed_sessions():

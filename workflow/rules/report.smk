@@ -27,7 +27,9 @@ rule paper_comparison:
         zero_error_3d=f"{REPORTS}/validation/zero_error_3d.csv",
         field_summary=f"{REPORTS}/field_tests/summary.csv",
     output:
-        csv=reported(f"{REPORTS}/paper_comparison.csv", "paper_comparison"),
+        **with_record(
+            csv=reported(f"{REPORTS}/paper_comparison.csv", "paper_comparison")
+        ),
         html=reported(f"{REPORTS}/paper_comparison.html", "paper_comparison"),
         parquet=f"{STUDY_DATA}/paper_comparison.parquet",
     log:
@@ -38,7 +40,7 @@ rule paper_comparison:
         runtime=10,
     params:
         comparison=config["studies"]["paper_comparison"],
-        zero_error_2d_tolerance_m=config["zero_error"]["max_error_2d_m"],
+        zero_error=config["zero_error"],
         efficiency=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.report:run_paper_comparison"),
     run:

@@ -42,7 +42,7 @@ rule mc2d_static:
     input:
         samples=dag.study_chunks(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
     output:
-        csv=f"{SIM}/mc2d_static.csv",
+        **with_record(csv=f"{SIM}/mc2d_static.csv"),
         html=f"{SIM}/mc2d_static.html",
         parquet=f"{STUDY_DATA}/mc2d_static.parquet",
         cloud=reported(f"{SIM}/mc2d_static_cloud.png", "mc2d_static"),
@@ -98,8 +98,8 @@ rule mc2d_distance:
         hist=dag.study_chunks(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
         pairs=dag.study_chunks(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
     output:
-        csv=f"{SIM}/mc2d_distance.csv",
-        bias_csv=f"{SIM}/mc2d_distance_bias.csv",
+        **with_record(csv=f"{SIM}/mc2d_distance.csv"),
+        **with_record(bias_csv=f"{SIM}/mc2d_distance_bias.csv"),
         html=f"{SIM}/mc2d_distance.html",
         parquet=f"{STUDY_DATA}/mc2d_distance.parquet",
         bias_parquet=f"{STUDY_DATA}/mc2d_distance_bias.parquet",
@@ -148,7 +148,7 @@ rule angle_sweep_2d:
         sums=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
         hist=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
     output:
-        csv=f"{SIM}/angle_sweep_2d.csv",
+        **with_record(csv=f"{SIM}/angle_sweep_2d.csv"),
         html=f"{SIM}/angle_sweep_2d.html",
         parquet=f"{STUDY_DATA}/angle_sweep_2d.parquet",
         fig_both=reported(f"{SIM}/angle_sweep_2d_both.png", "angle_sweep_2d"),
@@ -198,7 +198,7 @@ rule mc3d_static:
         paper=config["paths"]["paper_values"],
         samples=dag.study_chunks(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
     output:
-        csv=f"{SIM}/mc3d_static.csv",
+        **with_record(csv=f"{SIM}/mc3d_static.csv"),
         html=f"{SIM}/mc3d_static.html",
         parquet=f"{STUDY_DATA}/mc3d_static.parquet",
         figs=reported(STUDY_FIGS["mc3d_static"], "mc3d_static"),
@@ -243,7 +243,7 @@ rule mc3d_noise_sweep:
         sums=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
         hist=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
     output:
-        csv=f"{SIM}/mc3d_noise_sweep.csv",
+        **with_record(csv=f"{SIM}/mc3d_noise_sweep.csv"),
         html=f"{SIM}/mc3d_noise_sweep.html",
         parquet=f"{STUDY_DATA}/mc3d_noise_sweep.parquet",
         figs=reported(STUDY_FIGS["mc3d_noise_sweep"], "mc3d_noise_sweep"),
@@ -288,7 +288,7 @@ rule mc3d_moving:
         sums=dag.study_chunks(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
         hist=dag.study_chunks(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
     output:
-        csv=f"{SIM}/mc3d_moving.csv",
+        **with_record(csv=f"{SIM}/mc3d_moving.csv"),
         html=f"{SIM}/mc3d_moving.html",
         parquet=f"{STUDY_DATA}/mc3d_moving.parquet",
         fig_both=reported(f"{SIM}/mc3d_moving_both.png", "mc3d_moving"),
@@ -316,8 +316,8 @@ rule covariance_mapping:
         static3d=f"{STUDY_DATA}/mc3d_static.parquet",
         moving=f"{STUDY_DATA}/mc3d_moving.parquet",
     output:
-        csv=f"{SIM}/covariance_mapping.csv",
-        csv_3d=f"{SIM}/covariance_mapping_3d.csv",
+        **with_record(csv=f"{SIM}/covariance_mapping.csv"),
+        **with_record(csv_3d=f"{SIM}/covariance_mapping_3d.csv"),
         html=f"{SIM}/covariance_mapping.html",
         parquet=f"{STUDY_DATA}/covariance_mapping.parquet",
         parquet_3d=f"{STUDY_DATA}/covariance_mapping_3d.parquet",
@@ -365,7 +365,7 @@ rule efficiency:
     input:
         sums=dag.study_chunks(STUDY_DATA, "efficiency", "sums", CHUNKS),
     output:
-        csv=f"{SIM}/efficiency.csv",
+        **with_record(csv=f"{SIM}/efficiency.csv"),
         html=f"{SIM}/efficiency.html",
         parquet=f"{STUDY_DATA}/efficiency.parquet",
         fig=reported(f"{SIM}/efficiency.png", "efficiency"),
@@ -386,7 +386,7 @@ rule zero_error_2d:
     input:
         scenarios=config["zero_error"]["scenarios_file"],
     output:
-        csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv",
+        **with_record(csv=f"{ZERO_ERROR_DIR}/zero_error_2d.csv"),
         html=f"{ZERO_ERROR_DIR}/zero_error_2d.html",
         figure=reported(f"{ZERO_ERROR_DIR}/zero_error_2d.png", "zero_error_2d"),
         errors_figure=reported(
@@ -409,7 +409,7 @@ rule zero_error_3d:
     input:
         scenarios=config["zero_error"]["scenarios_file"],
     output:
-        csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv",
+        **with_record(csv=f"{ZERO_ERROR_DIR}/zero_error_3d.csv"),
         html=f"{ZERO_ERROR_DIR}/zero_error_3d.html",
         figures=reported(
             expand(

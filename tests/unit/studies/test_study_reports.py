@@ -16,6 +16,7 @@ from sightline.adapters.studies import mc2d as mc2d_adapter
 from sightline.adapters.studies import mc3d as mc3d_adapter
 from sightline.errors import ConfigError
 from sightline.provenance import read_provenance
+from sightline.records import relative
 from sightline.report.paper_comparison import COLUMNS, Rows, build_comparison
 from sightline.settings.studies import PaperComparison, Studies
 from sightline.studies import mc2d, mc3d
@@ -267,10 +268,9 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
             assert Path(f).stat().st_size > 0, f
     prov = read_provenance(o1.parquet)
     assert prov["stage"] == "mc2d_static" and prov["params"]["seed"] == s["mc2d_static"]["seed"]
-    assert prov["inputs"] == {}  # the chunk files are not recorded: any chunking, same bytes
+    assert sorted(prov["inputs"]) == sorted(relative(f) for f in chunks["mc2d_static"]["samples"])
     chunk_prov = read_provenance(chunks["mc2d_static"]["samples"][1])
     assert chunk_prov["stage"] == "mc2d_static_chunk" and chunk_prov["params"]["chunk"] == 1
-    assert list(read_provenance(o4.parquet)["inputs"]) == [paper_file]
     m3 = pl.read_csv(o4.csv)
     assert m3.columns[:7] == [
         "scenario",
@@ -310,7 +310,7 @@ def test_adapters_write_tables_figures_and_provenance(tmp_path):
         parquet=str(data / "pc.parquet"),
     )
     report_adapter.run_paper_comparison(
-        inputs, oc, Params(comparison=TOL, zero_error_2d_tolerance_m=1e-9), log
+        inputs, oc, Params(comparison=TOL, zero_error={"max_error_2d_m": 1e-9}), log
     )
     pc = pl.read_csv(oc.csv)
     assert list(pc.columns[:9]) == [

@@ -89,7 +89,7 @@ def run_mc2d_static(input, output, params, log) -> None:  # noqa: A002
     with stage_log(log, "mc2d_static") as logger:
         tables = chunk_tables(input, ["samples"], "mc2d_static", raw)
         df, samples = mc2d.mc2d_static_gather(cfg, tables)
-        write_frame(df, output.parquet, output.csv, "mc2d_static", raw, input, ["samples"])
+        write_frame(df, output.parquet, output.csv, "mc2d_static", raw, input)
         images = figures.mc2d_static(samples, cfg, named(output, MC2D_STATIC_FIGURES))
         write_study_page(output.html, pages.mc2d_static(df, cfg), images)
         logger.info("mc2d_static: %d variants, %d draws", df.height, cfg.iterations)

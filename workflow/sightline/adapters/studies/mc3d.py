@@ -14,8 +14,8 @@ from sightline.adapters.studies.writing import (
     ChunkedStudy,
     SingleFrameStudy,
     chunk_tables,
+    inputs_of,
     named,
-    recorded_inputs,
     run_chunk,
     run_single,
     study_settings,
@@ -105,8 +105,7 @@ def run_mc3d_static(input, output, params, log) -> None:  # noqa: A002
         tables = chunk_tables(input, ["samples"], "mc3d_static", raw)
         df, samples = mc3d.mc3d_static_gather(cfg, tables)
         df = mc3d.with_paper_rms(df, read_paper_rms(input.paper))
-        inputs = recorded_inputs(input, ["samples"])
-        write_parquet(df, output.parquet, "mc3d_static", raw, inputs)
+        write_parquet(df, output.parquet, "mc3d_static", raw, inputs_of(input))
         df = mc3d.paper_first(df)
         write_csv(df, output.csv)
         names = [s.name for s in cfg.scenarios]

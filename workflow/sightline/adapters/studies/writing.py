@@ -5,9 +5,9 @@ their tables by the gather job, and the runner of the studies whose gather retur
 A Monte Carlo study is a chunk rule (``<study>_chunk``, one job per chunk: :func:`run_chunk`
 writes the tables the engine's ``*_chunk`` returns, one Parquet file each) and a gather rule
 (``<study>``: :func:`chunk_tables` reads every chunk's tables for the engine's ``*_gather``,
-after checking that each was drawn with the gather's parameters). The gather's artifacts record
-the study's parameters and code but not the chunk files, so they are the same bytes for any
-chunk count.
+after checking that each was drawn with the gather's parameters). The gather's tables are the
+same for any chunk count (so are its CSVs, byte for byte); the provenance records of its files
+name the chunk files it read.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ from great_tables import GT
 
 from sightline.adapters.common import param, relpath, stage_log
 from sightline.errors import ConfigError
-from sightline.provenance import provenance_record, read_provenance, write_parquet
+from sightline.provenance import read_provenance, write_parquet
+from sightline.records import jsonable
 from sightline.report.tables import gt_table, write_csv, write_html_page
 from sightline.settings import Section
 from sightline.studies import blocks
@@ -50,26 +51,11 @@ def inputs_of(input_: Any) -> list[str]:
 
 
 def write_frame(
-    df: pl.DataFrame,
-    parquet: str,
-    csv: str,
-    stage: str,
-    params: Mapping[str, Any],
-    input_: Any,
-    skip: Sequence[str] = (),
+    df: pl.DataFrame, parquet: str, csv: str, stage: str, params: Mapping[str, Any], input_: Any
 ) -> None:
-    """``df`` as Parquet (with the provenance of ``stage``, ``params``, inputs) and as CSV.
-
-    The inputs named in ``skip`` (a gather's chunk tables) are not recorded.
-    """
-    write_parquet(df, parquet, stage, params, recorded_inputs(input_, skip))
+    """``df`` as Parquet (with the provenance of ``stage``, ``params``, inputs) and as CSV."""
+    write_parquet(df, parquet, stage, params, inputs_of(input_))
     write_csv(df, csv)
-
-
-def recorded_inputs(input_: Any, skip: Sequence[str] = ()) -> list[str]:
-    """The rule's input files but those of the named inputs ``skip``."""
-    left_out = {str(p) for name in skip for p in _listed(param(input_, name, []))}
-    return [p for p in inputs_of(input_) if p not in left_out]
 
 
 def _listed(value: Any) -> list[Any]:
@@ -90,8 +76,20 @@ class ChunkedStudy(NamedTuple):
     chunk: Callable[[Any, range], Mapping[str, pl.DataFrame]]
 
 
+#: Keys a chunk file's record adds to the study's parameters.
+CHUNK_KEYS = ("chunk", "chunks")
+
+
 def _chunk_params(raw: Mapping[str, Any], chunk: int, chunks: int) -> dict[str, Any]:
     return {**raw, "chunk": chunk, "chunks": chunks}
+
+
+def _drawn_with(path: str) -> dict[str, Any]:
+    """The study parameters a chunk file was drawn with (its record's ``details`` in a job,
+    else its ``params``), without the chunk keys."""
+    rec = read_provenance(path)
+    drawn = dict(rec.get("details") or rec.get("params") or {})
+    return {k: v for k, v in drawn.items() if k not in CHUNK_KEYS}
 
 
 def run_chunk(study: ChunkedStudy, output: Any, params: Any, wildcards: Any, log: Any) -> None:
@@ -135,13 +133,11 @@ def chunk_tables(
         Naming the file, when a chunk was drawn with other study parameters than the gather's
         (a chunk file left from another configuration).
     """
-    expected = provenance_record(stage, raw)["params"]
+    expected = jsonable(dict(raw))
 
     def read(files: list[str]) -> Iterator[pl.DataFrame]:
         for f in files:
-            got = dict(read_provenance(f)["params"])
-            got.pop("chunk", None)
-            got.pop("chunks", None)
+            got = _drawn_with(f)
             if got != expected:
                 diff = sorted(k for k in set(got) | set(expected) if got.get(k) != expected.get(k))
                 raise ConfigError(
@@ -193,7 +189,7 @@ def run_single(study: SingleFrameStudy, input_: Any, output: Any, params: Any, l
     cfg, raw = study_settings(params, study.settings, study.stage)
     with stage_log(log, study.stage) as logger:
         df = study.gather(cfg, chunk_tables(input_, study.tables, study.stage, raw))
-        write_frame(df, output.parquet, output.csv, study.stage, raw, input_, study.tables)
+        write_frame(df, output.parquet, output.csv, study.stage, raw, input_)
         images = study.figures(df, cfg, output)
         write_study_page(output.html, study.page(df, cfg), images)
         logger.info(
