@@ -103,8 +103,8 @@ def run_mc2d_distance(input, output, params, log) -> None:  # noqa: A002
         runs, bias = mc2d.mc2d_distance_gather(
             cfg, chunk_tables(input, tables, "mc2d_distance", raw)
         )
-        write_frame(runs, output.parquet, output.csv, "mc2d_distance", raw, input, tables)
-        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", raw, input, tables)
+        write_frame(runs, output.parquet, output.csv, "mc2d_distance", raw, input)
+        write_frame(bias, output.bias_parquet, output.bias_csv, "mc2d_distance", raw, input)
         images = figures.mc2d_distance(
             runs, bias, int(cfg.figure_5_13_run), named(output, MC2D_DISTANCE_FIGURES)
         )
