@@ -15,6 +15,9 @@ STUDY_FIGS = dag.study_outputs(REPORTS, config["studies"])
 # CHUNKS - 1) of whole blocks and writes its partial results, one Parquet file per table;
 # rule <study> gathers every chunk's tables in block order. The results are the same bytes
 # for any `studies.chunks`. The chunk jobs of the compiled kernels run them on `threads:`.
+# Job sizes measured on this machine (docs/performance.md, "Studies"): a chunk job that runs the
+# compiled kernels peaks at 550-650 MB at any size (the sums are small), one with raw samples
+# grows with its draws; runtime grows with the draws (dag.per_draws).
 CHUNKS = config["studies"]["chunks"]
 CHUNK_LOGS = f"{INTER}/logs/studies/chunks"
 
@@ -28,8 +31,12 @@ rule mc2d_static_chunk:
         chunk=r"\d+",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=dag.per_draws(
+            600, 200, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["mc2d_static"],
         chunks=CHUNKS,
@@ -59,8 +66,8 @@ rule mc2d_static:
         f"{INTER}/logs/studies/mc2d_static.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=dag.per_draws(700, 500, config["studies"]["mc2d_static"]["iterations"]),
+        runtime=dag.per_draws(5, 5, config["studies"]["mc2d_static"]["iterations"]),
     params:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
@@ -79,8 +86,10 @@ rule mc2d_distance_chunk:
         chunk=r"\d+",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 40, config["studies"]["mc2d_distance"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["mc2d_distance"],
         chunks=CHUNKS,
@@ -111,8 +120,8 @@ rule mc2d_distance:
         f"{INTER}/logs/studies/mc2d_distance.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=800,
+        runtime=5,
     params:
         study=config["studies"]["mc2d_distance"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
@@ -130,8 +139,10 @@ rule angle_sweep_2d_chunk:
         chunk=r"\d+",
     threads: 2
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 20, config["studies"]["angle_sweep_2d"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["angle_sweep_2d"],
         chunks=CHUNKS,
@@ -165,8 +176,8 @@ rule angle_sweep_2d:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=800,
+        runtime=5,
     params:
         study=config["studies"]["angle_sweep_2d"],
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
@@ -183,8 +194,12 @@ rule mc3d_static_chunk:
         chunk=r"\d+",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=dag.per_draws(
+            600, 400, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["mc3d_static"],
         chunks=CHUNKS,
@@ -206,8 +221,8 @@ rule mc3d_static:
         f"{INTER}/logs/studies/mc3d_static.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=dag.per_draws(700, 1000, config["studies"]["mc3d_static"]["iterations"]),
+        runtime=dag.per_draws(5, 5, config["studies"]["mc3d_static"]["iterations"]),
     params:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
@@ -225,8 +240,10 @@ rule mc3d_noise_sweep_chunk:
         chunk=r"\d+",
     threads: 2
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 10, config["studies"]["mc3d_noise_sweep"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["mc3d_noise_sweep"],
         chunks=CHUNKS,
@@ -251,8 +268,8 @@ rule mc3d_noise_sweep:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=800,
+        runtime=5,
     params:
         study=config["studies"]["mc3d_noise_sweep"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
@@ -270,8 +287,10 @@ rule mc3d_moving_chunk:
         chunk=r"\d+",
     threads: 2
     resources:
-        mem_mb=1500,
-        runtime=15,
+        mem_mb=900,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["mc3d_moving"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["mc3d_moving"],
         chunks=CHUNKS,
@@ -301,8 +320,8 @@ rule mc3d_moving:
         f"{INTER}/logs/studies/mc3d_moving.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1000,
+        runtime=5,
     params:
         study=config["studies"]["mc3d_moving"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
@@ -348,8 +367,10 @@ rule efficiency_chunk:
         chunk=r"\d+",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=10,
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["efficiency"]["iterations"], CHUNKS
+        ),
     params:
         study=config["studies"]["efficiency"],
         chunks=CHUNKS,
@@ -373,8 +394,8 @@ rule efficiency:
         f"{INTER}/logs/studies/efficiency.log",
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=700,
+        runtime=5,
     params:
         study=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.studies.bounds:run_efficiency"),

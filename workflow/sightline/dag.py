@@ -32,6 +32,7 @@ __all__ = [
     "log_inputs",
     "mem_mb",
     "named_calibrations",
+    "per_draws",
     "observer_files",
     "runtime_min",
     "session_info",
@@ -198,6 +199,12 @@ def study_chunk(study_data: str, study: str, table: str, chunks: int) -> str:
 def study_chunks(study_data: str, study: str, table: str, chunks: int) -> list[str]:
     """The ``table`` files of every chunk of ``study`` (its gather rule's input)."""
     return [study_chunk(study_data, study, table, chunks).format(chunk=k) for k in range(chunks)]
+
+
+def per_draws(base: float, per_million: float, iterations: int, chunks: int = 1) -> int:
+    """A Monte Carlo job's size (``mem_mb`` in MB or ``runtime`` in minutes): ``base`` plus
+    ``per_million`` per million draws the job handles (``iterations / chunks``)."""
+    return int(base + per_million * int(iterations) / int(chunks) / 1e6)
 
 
 def zero_error_groups(scenarios_file: str | Path) -> list[str]:

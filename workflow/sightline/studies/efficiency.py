@@ -74,28 +74,29 @@ def simulate_layout(
     sigma_angle_deg: float,
     z: NDArray,
 ) -> tuple[NDArray, NDArray, NDArray]:
-    """Unweighted and weighted LS points of noisy draws of one layout.
+    """Unweighted and weighted LS points of noisy draws of one layout (or of several, ``...``).
 
     Parameters
     ----------
-    points : (K, D) true observer positions, m; az_deg, el_deg : (K,) true pointing, deg.
+    points : (..., K, D) true observer positions, m; az_deg, el_deg : (..., K) true pointing,
+        deg (a leading shape, e.g. the angles of a layout, shares the draws).
     z : (N, K * (D + 2)) standard-normal draws (per observer: D position, azimuth, elevation).
 
     Returns
     -------
-    p_unweighted (N, D), p_weighted (N, D), singular (N,), behind (N,)
+    p_unweighted (..., N, D), p_weighted (..., N, D), singular (..., N), behind (..., N)
         Draws whose normal matrix is singular, and the others whose unweighted or weighted
         solution lies behind an observer; both are excluded from the statistics.
     """
-    k, dims = points.shape
+    k, dims = points.shape[-2:]
     zz = z.reshape(z.shape[0], k, dims + 2)
-    a = points[None] + sigma_pos_m * zz[..., :dims]
+    a = points[..., None, :, :] + sigma_pos_m * zz[..., :dims]
     sig_ang = np.radians(sigma_angle_deg)
-    az = np.radians(az_deg)[None] + sig_ang * zz[..., dims]
+    az = np.radians(az_deg)[..., None, :] + sig_ang * zz[..., dims]
     if dims == 2:
         u = unit_2d(az)
     else:
-        u = unit_3d(az, np.radians(el_deg)[None] + sig_ang * zz[..., dims + 1])
+        u = unit_3d(az, np.radians(el_deg)[..., None, :] + sig_ang * zz[..., dims + 1])
     p0, r0, p1, r1, singular = weighted_ls_point(a, u, sig_ang, sigma_pos_m)
     ahead = np.all(r0 >= 0, axis=-1) & np.all(r1 >= 0, axis=-1)
     return p0, p1, singular, ~singular & ~ahead
@@ -109,31 +110,34 @@ def _configurations(cfg: Efficiency) -> list[tuple[Layout, float]]:
 def efficiency_chunk(cfg: Efficiency, blocks: range) -> dict[str, pl.DataFrame]:
     """Sums (table ``sums``, 3-D; 2-D layouts with z = 0) of both estimators in ``blocks``.
 
-    Each layout draws ``K (D + 2)`` standard normals per draw from the block's generator.
+    Each layout draws ``K (D + 2)`` standard normals per draw from the block's generator; its
+    angles share them.
     """
     target = np.asarray(cfg.target_m, float)
     sp, sa = float(cfg.sigma_position_m), float(cfg.sigma_angle_deg)
-    configs = _configurations(cfg)
-    r_ref = np.ones(2 * len(configs))
-    hist, ext = kernels().new_histogram(len(r_ref))  # not kept: the study reports no quantiles
+    angles = [float(a) for a in cfg.angles_deg]
+    n_cfg = 2 * len(cfg.layouts) * len(angles)
+    r_ref = np.ones(n_cfg)
+    hist, ext = kernels().new_histogram(n_cfg)  # not kept: the study reports no quantiles
     frames = []
     for b in blocks:
         size = B.block_size(int(cfg.iterations), int(cfg.block_draws), b)
-        err = np.zeros((2 * len(configs), size, 3))
-        counts = np.zeros((2 * len(configs), 3), np.int64)
-        draws: dict[int, NDArray] = {}
-        for i, (layout, ang) in enumerate(configs):
+        # rows (layout, angle, estimator), as _configurations (sums row 2 i + e)
+        err = np.zeros((len(cfg.layouts), len(angles), 2, size, 3))
+        counts = np.zeros((len(cfg.layouts), len(angles), 2, 3), np.int64)
+        for i, layout in enumerate(cfg.layouts):
             dims, k = int(layout.dims), len(layout.ranges_m)
-            n_in = k * (dims + 2)
-            if n_in not in draws:
-                draws[n_in] = B.block_normals(int(cfg.seed), b, size, n_in)
-            pts, az, el = layout_geometry(layout, ang, target)
-            p0, p1, singular, behind = simulate_layout(pts, az, el, sp, sa, draws[n_in])
-            bad = (singular | behind)[:, None]
+            z = B.block_normals(int(cfg.seed), b, size, k * (dims + 2))
+            geo = [layout_geometry(layout, ang, target) for ang in angles]
+            pts, az, el = (np.stack([g[j] for g in geo]) for j in range(3))
+            p0, p1, singular, behind = simulate_layout(pts, az, el, sp, sa, z)
+            bad = (singular | behind)[..., None]
             for e, p in enumerate((p0, p1)):
-                err[2 * i + e, :, :dims] = np.where(bad, np.nan, p - target[:dims])
-                counts[2 * i + e, 1:] = behind.sum(), singular.sum()
-        n, sums = kernels().error_sums(err, r_ref, hist, ext)
+                err[i, :, e, :, :dims] = np.where(bad, np.nan, p - target[:dims])
+                counts[i, :, e, 1] = behind.sum(axis=-1)
+                counts[i, :, e, 2] = singular.sum(axis=-1)
+        n, sums = kernels().error_sums(err.reshape(n_cfg, size, 3), r_ref, hist, ext)
+        counts = counts.reshape(n_cfg, 3)
         counts[:, 0] = n
         frames.append(M.sums_frame(b, counts, sums, 3))
     return {"sums": pl.concat(frames) if frames else M.empty_sums(3)}
