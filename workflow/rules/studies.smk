@@ -66,8 +66,8 @@ rule mc2d_static:
         f"{INTER}/logs/studies/mc2d_static.log",
     threads: 1
     resources:
-        mem_mb=dag.per_draws(700, 500, config["studies"]["mc2d_static"]["iterations"]),
-        runtime=dag.per_draws(5, 5, config["studies"]["mc2d_static"]["iterations"]),
+        mem_mb=dag.per_draws(1000, 500, config["studies"]["mc2d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc2d_static"]["iterations"]),
     params:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
@@ -120,8 +120,8 @@ rule mc2d_distance:
         f"{INTER}/logs/studies/mc2d_distance.log",
     threads: 1
     resources:
-        mem_mb=800,
-        runtime=5,
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["mc2d_distance"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
@@ -176,8 +176,8 @@ rule angle_sweep_2d:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
     threads: 1
     resources:
-        mem_mb=800,
-        runtime=5,
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["angle_sweep_2d"],
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
@@ -221,8 +221,8 @@ rule mc3d_static:
         f"{INTER}/logs/studies/mc3d_static.log",
     threads: 1
     resources:
-        mem_mb=dag.per_draws(700, 1000, config["studies"]["mc3d_static"]["iterations"]),
-        runtime=dag.per_draws(5, 5, config["studies"]["mc3d_static"]["iterations"]),
+        mem_mb=dag.per_draws(1000, 1000, config["studies"]["mc3d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc3d_static"]["iterations"]),
     params:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
@@ -268,8 +268,8 @@ rule mc3d_noise_sweep:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
     threads: 1
     resources:
-        mem_mb=800,
-        runtime=5,
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_noise_sweep"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
@@ -321,7 +321,7 @@ rule mc3d_moving:
     threads: 1
     resources:
         mem_mb=1000,
-        runtime=5,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_moving"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
@@ -349,7 +349,7 @@ rule covariance_mapping:
         f"{INTER}/logs/studies/covariance_mapping.log",
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=30,
     params:
         study=config["studies"]["covariance_mapping"],
@@ -394,8 +394,8 @@ rule efficiency:
         f"{INTER}/logs/studies/efficiency.log",
     threads: 1
     resources:
-        mem_mb=700,
-        runtime=5,
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.studies.bounds:run_efficiency"),

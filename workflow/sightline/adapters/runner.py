@@ -123,9 +123,9 @@ def run_stage(
     session = getattr(wildcards, "session", None) if wildcards is not None else None
     inputs = _files(input)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
-    started = time.perf_counter()
     # every file the job writes carries its record (sightline.records)
     job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
+    started = time.perf_counter()
     try:
         if session is not None:
             upstream = failures.first_failure(inputs)

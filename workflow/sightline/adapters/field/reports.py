@@ -25,7 +25,6 @@ from sightline.field import pages
 from sightline.field import scene as sc
 from sightline.field import session as fs
 from sightline.field import tables as tb
-from sightline.provenance import provenance_record
 from sightline.records import stamp
 from sightline.report.tables import read_csv, write_csv, write_html_page
 from sightline.settings.field import Intersection, Metrics
@@ -34,10 +33,6 @@ from sightline.settings.field import Intersection, Metrics
 def _paper_values(path: str | Path) -> dict[str, Any]:
     """The report's numbers (``paths.paper_values``)."""
     return yaml.safe_load(Path(path).read_text()) or {}
-
-
-def _provenance_note(stage: str, params: Mapping[str, Any], inputs: Sequence[str]) -> str:
-    return pages.provenance_note(stage, provenance_record(stage, params, inputs))
 
 
 def _write_page(path: str, page: pages.Page, image: str) -> None:
@@ -80,16 +75,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         title = sc.session_title(wildcards.session, sess.get("description"))
         confidence = float(cfg.ellipse_confidence)
         fig.session_figure(output.figure, title, obs_xy, clouds, stats, truth, confidence)
-        inputs = [
-            param(input, "intersections"),
-            param(input, "pairs"),
-            *param(input, "poses"),
-            *param(input, "gps"),
-        ]
-        note = _provenance_note("field_metrics", {**cfg.to_dict(), **sess}, inputs)
-        page = pages.metrics_page(
-            wildcards.session, sess.get("description"), comp, metrics, obs, note
-        )
+        page = pages.metrics_page(wildcards.session, sess.get("description"), comp, metrics, obs)
         _write_page(output.metrics_html, page, output.figure)
         logger.info("wrote metrics for %d solution groups", metrics.height)
 
@@ -165,7 +151,6 @@ def run_gps_static(input, output, params, wildcards, log) -> None:
             stats,
             float(cfg.ellipse_confidence),
         )
-        note = _provenance_note("gps_static", {**cfg.to_dict(), **sess}, [param(input, "gps")])
-        page = pages.gps_static_page(wildcards.session, sess.get("description"), df, note)
+        page = pages.gps_static_page(wildcards.session, sess.get("description"), df)
         _write_page(output.html, page, output.figure)
         logger.info("%s: %d fixes", wildcards.session, stats["n_fixes"])
