@@ -53,6 +53,18 @@ def report_outputs(folder: Path, stem: str):
     )
 
 
+#: The Monte Carlo studies of ``studies`` (each a rule ``<study>_chunk`` and a gather rule).
+MONTE_CARLO_STUDIES = (
+    "mc2d_static",
+    "mc2d_distance",
+    "angle_sweep_2d",
+    "mc3d_static",
+    "mc3d_noise_sweep",
+    "mc3d_moving",
+    "efficiency",
+)
+
+
 def tiny_studies() -> dict:
     """The ``studies`` config section at test size (a few hundred draws, coarse grids).
 
@@ -61,15 +73,7 @@ def tiny_studies() -> dict:
     """
     full = yaml.safe_load((REPO_ROOT / "config" / "config.yaml").read_text())
     s = copy.deepcopy(full["studies"])
-    for key in (
-        "mc2d_static",
-        "mc2d_distance",
-        "angle_sweep_2d",
-        "mc3d_static",
-        "mc3d_noise_sweep",
-        "mc3d_moving",
-        "efficiency",
-    ):
+    for key in MONTE_CARLO_STUDIES:
         s[key]["iterations"] = 400
         s[key]["block_draws"] = 50
     s["mc2d_distance"]["distance_step_m"] = 160.0

@@ -12,23 +12,14 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
-from support import REPO_ROOT, tiny_studies
+from support import MONTE_CARLO_STUDIES, REPO_ROOT, tiny_studies
 
 from sightline.provenance import read_provenance
 
 ROOT = REPO_ROOT
 FULL = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
-#: The Monte Carlo studies (each a rule <study>_chunk and a gather rule <study>).
-STUDIES = (
-    "mc2d_static",
-    "mc2d_distance",
-    "angle_sweep_2d",
-    "mc3d_static",
-    "mc3d_noise_sweep",
-    "mc3d_moving",
-    "efficiency",
-)
+STUDIES = MONTE_CARLO_STUDIES
 
 
 def snakemake(tmp_path, chunks: int) -> str:
