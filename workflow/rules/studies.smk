@@ -10,8 +10,44 @@ SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
 STUDY_FIGS = dag.study_outputs(REPORTS, config["studies"])
 
+# Chunked Monte Carlo (docs/studies.md, "Blocks and chunks"): a study's draws come in blocks
+# of `block_draws`, each seeded on its own; rule <study>_chunk draws chunk {chunk} (0 ..
+# CHUNKS - 1) of whole blocks and writes its partial results, one Parquet file per table;
+# rule <study> gathers every chunk's tables in block order. The results are the same bytes
+# for any `studies.chunks`. The chunk jobs of the compiled kernels run them on `threads:`.
+# Job sizes measured on this machine (docs/performance.md, "Studies"): a chunk job that runs the
+# compiled kernels peaks at 550-650 MB at any size (the sums are small), one with raw samples
+# grows with its draws; runtime grows with the draws (dag.per_draws).
+CHUNKS = config["studies"]["chunks"]
+CHUNK_LOGS = f"{INTER}/logs/studies/chunks"
+
+
+rule mc2d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(
+            600, 200, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc2d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
 
 rule mc2d_static:
+    input:
+        samples=dag.study_chunks(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc2d_static.csv"),
         html=f"{SIM}/mc2d_static.html",
@@ -30,8 +66,8 @@ rule mc2d_static:
         f"{INTER}/logs/studies/mc2d_static.log",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=30,
+        mem_mb=dag.per_draws(1000, 500, config["studies"]["mc2d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc2d_static"]["iterations"]),
     params:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
@@ -39,7 +75,37 @@ rule mc2d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc2d_distance_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunk(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_distance/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 40, config["studies"]["mc2d_distance"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc2d_distance"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc2d_distance:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunks(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc2d_distance.csv"),
         **with_record(bias_csv=f"{SIM}/mc2d_distance_bias.csv"),
@@ -63,7 +129,35 @@ rule mc2d_distance:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule angle_sweep_2d_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/angle_sweep_2d/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 20, config["studies"]["angle_sweep_2d"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["angle_sweep_2d"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule angle_sweep_2d:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/angle_sweep_2d.csv"),
         html=f"{SIM}/angle_sweep_2d.html",
@@ -91,9 +185,33 @@ rule angle_sweep_2d:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(
+            600, 400, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_static:
     input:
         paper=config["paths"]["paper_values"],
+        samples=dag.study_chunks(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_static.csv"),
         html=f"{SIM}/mc3d_static.html",
@@ -103,8 +221,8 @@ rule mc3d_static:
         f"{INTER}/logs/studies/mc3d_static.log",
     threads: 1
     resources:
-        mem_mb=1000,
-        runtime=30,
+        mem_mb=dag.per_draws(1000, 1000, config["studies"]["mc3d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc3d_static"]["iterations"]),
     params:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
@@ -112,7 +230,35 @@ rule mc3d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_noise_sweep_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_noise_sweep/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 10, config["studies"]["mc3d_noise_sweep"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_noise_sweep"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_noise_sweep:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_noise_sweep.csv"),
         html=f"{SIM}/mc3d_noise_sweep.html",
@@ -131,7 +277,35 @@ rule mc3d_noise_sweep:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_moving_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_moving/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=900,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["mc3d_moving"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_moving"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_moving:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_moving.csv"),
         html=f"{SIM}/mc3d_moving.html",
@@ -184,7 +358,33 @@ rule covariance_mapping:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule efficiency_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "efficiency", "sums", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/efficiency/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["efficiency"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["efficiency"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.bounds:run_efficiency_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule efficiency:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "efficiency", "sums", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/efficiency.csv"),
         html=f"{SIM}/efficiency.html",

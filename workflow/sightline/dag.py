@@ -32,10 +32,13 @@ __all__ = [
     "log_inputs",
     "mem_mb",
     "named_calibrations",
+    "per_draws",
     "observer_files",
     "runtime_min",
     "session_info",
     "session_targets",
+    "study_chunk",
+    "study_chunks",
     "study_outputs",
     "validation_info",
     "zero_error_groups",
@@ -182,6 +185,26 @@ def study_outputs(reports_dir: str, studies: Mapping[str, Any]) -> dict[str, lis
         ],
         "mc3d_noise_sweep": [f"{sim}/mc3d_noise_{s}.png" for s in cfg.mc3d_noise_sweep.sweeps],
     }
+
+
+def study_chunk(study_data: str, study: str, table: str, chunks: int) -> str:
+    """One chunk's ``table`` file of a Monte Carlo ``study`` (with the ``{chunk}`` wildcard).
+
+    ``chunks`` (``studies.chunks``) is part of the name, so that changing it makes new chunk
+    files and reruns the gather (whose results stay the same bytes).
+    """
+    return f"{study_data}/chunks/{study}/{{chunk}}of{chunks}.{table}.parquet"
+
+
+def study_chunks(study_data: str, study: str, table: str, chunks: int) -> list[str]:
+    """The ``table`` files of every chunk of ``study`` (its gather rule's input)."""
+    return [study_chunk(study_data, study, table, chunks).format(chunk=k) for k in range(chunks)]
+
+
+def per_draws(base: float, per_million: float, iterations: int, chunks: int = 1) -> int:
+    """A Monte Carlo job's size (``mem_mb`` in MB or ``runtime`` in minutes): ``base`` plus
+    ``per_million`` per million draws the job handles (``iterations / chunks``)."""
+    return int(base + per_million * int(iterations) / int(chunks) / 1e6)
 
 
 def zero_error_groups(scenarios_file: str | Path) -> list[str]:
