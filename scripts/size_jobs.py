@@ -1,13 +1,13 @@
 #!/usr/bin/env python
 """What each rule's jobs used in a finished run: the figures behind ``threads:``/``resources:``.
 
-Every stage ends its log with a line ``usage: <s> s in the stage, peak RSS <MB> MB (<scope>)``
-(``sightline.adapters.runner.usage_line``). This script reads those lines from the logs of a run
-(``intermediate/**/logs/*.log`` by default) and prints, per rule, the number of jobs, the median
-and the largest time in the stage, and the largest peak RSS of the process that ran it (scope
-``job process``: the job was a process of its own; ``shared``: it ran in a thread of a process
-that also ran other jobs, such as a local run or a cluster group job, so the figure bounds the
-whole group).
+Every stage ends its log with a line ``usage: <s> s in the stage, peak RSS <MB> MB of its
+process`` (``sightline.adapters.runner.usage_line``). This script reads those lines from the
+logs of a run (``intermediate/**/logs/*.log`` by default) and prints, per rule, the number of
+jobs, the median and the largest time in the stage, and the largest peak RSS of the process that
+ran it: the job's own where each job is a process of its own (``--workflow-profile none``), the
+whole Snakemake process's where jobs share one (a local run; a cluster group job, whose figure is
+what the group needs).
 
 Usage::
 
@@ -22,17 +22,15 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-USAGE = re.compile(
-    r"sightline\.(\w+): usage: ([\d.]+) s in the stage, peak RSS (\d+) MB \(([\w ]+)\)"
-)
+USAGE = re.compile(r"sightline\.(\w+): usage: ([\d.]+) s in the stage, peak RSS (\d+) MB")
 
 
-def usage(root: Path) -> dict[str, list[tuple[float, int, str]]]:
-    """``{rule: [(seconds, peak MB, scope), ...]}`` from every log under ``root``."""
-    found: dict[str, list[tuple[float, int, str]]] = defaultdict(list)
+def usage(root: Path) -> dict[str, list[tuple[float, int]]]:
+    """``{rule: [(seconds, peak MB), ...]}`` from every log under ``root``."""
+    found: dict[str, list[tuple[float, int]]] = defaultdict(list)
     for log in sorted(root.rglob("*.log")):
         for m in USAGE.finditer(log.read_text(errors="replace")):
-            found[m.group(1)].append((float(m.group(2)), int(m.group(3)), m.group(4)))
+            found[m.group(1)].append((float(m.group(2)), int(m.group(3))))
     return dict(found)
 
 
@@ -42,14 +40,13 @@ def main(argv: list[str]) -> int:
     if not table:
         print(f"no usage lines under {root}", file=sys.stderr)
         return 1
-    print("| rule | jobs | median s | max s | max peak RSS MB | scope |")
-    print("|---|---|---|---|---|---|")
+    print("| rule | jobs | median s | max s | max peak RSS MB |")
+    print("|---|---|---|---|---|")
     for rule, rows in sorted(table.items()):
         secs = [r[0] for r in rows]
-        scopes = sorted({r[2] for r in rows})
         print(
             f"| {rule} | {len(rows)} | {statistics.median(secs):.2f} | {max(secs):.2f} | "
-            f"{max(r[1] for r in rows)} | {', '.join(scopes)} |"
+            f"{max(r[1] for r in rows)} |"
         )
     return 0
 

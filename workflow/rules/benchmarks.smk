@@ -31,7 +31,7 @@ rule broad_benchmark:
         calibration=config["calibration"],
         code=code_of("sightline.adapters.benchmarks:run"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 if BROAD_TRIALS:
@@ -62,7 +62,7 @@ rule phone_benchmark:
         calibration=config["calibration"],
         code=code_of("sightline.adapters.benchmarks:run_phone"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 if PHONE_FILES:

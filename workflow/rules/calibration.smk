@@ -40,7 +40,7 @@ rule calibrate_magnetometer:
         calibration=lambda w: session_params(w.session, "calibration"),
         code=code_of("sightline.adapters.calibration:run_magnetometer"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule calibrate_gyroscope:
@@ -73,7 +73,7 @@ rule calibrate_gyroscope:
         calibration=lambda w: session_params(w.session, "calibration"),
         code=code_of("sightline.adapters.calibration:run_gyroscope"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule calibrate:
@@ -104,7 +104,7 @@ rule calibrate:
         named=lambda w: dag.named_calibrations(SESSIONS, RAW, w.session),
         code=code_of("sightline.adapters.calibration:run_calibrate"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.append(

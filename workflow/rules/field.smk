@@ -42,7 +42,7 @@ rule pose:
         pose=lambda w: session_params(w.session, "pose"),
         code=code_of("sightline.adapters.field.pose:run_pose"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule pair:
@@ -71,7 +71,7 @@ rule pair:
         ),
         code=code_of("sightline.adapters.field.pair:run_pair"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule intersect:
@@ -94,7 +94,7 @@ rule intersect:
         session=lambda w: dag.session_info(SESSIONS[w.session], "target", "surveyed"),
         code=code_of("sightline.adapters.field.intersect:run_intersect"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule field_metrics:
@@ -141,7 +141,7 @@ rule field_metrics:
         ),
         code=code_of("sightline.adapters.field.reports:run_metrics"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule field_summary:
@@ -168,7 +168,7 @@ rule field_summary:
         failed=failed_sessions(),
         code=code_of("sightline.adapters.field.reports:run_summary"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule gps_static:
@@ -200,7 +200,7 @@ rule gps_static:
         },
         code=code_of("sightline.adapters.field.reports:run_gps_static"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.append(

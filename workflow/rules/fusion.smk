@@ -30,7 +30,7 @@ rule fuse:
         session_file=lambda w: f"{RAW}/{w.session}/session.yaml",
         code=code_of("sightline.adapters.fusion:run"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.append(

@@ -28,4 +28,4 @@ rule ingest:
         format=lambda w: SESSIONS[w.session].observer_spec(w.observer).get("format"),
         code=code_of("sightline.adapters.io:run_ingest"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)

@@ -46,7 +46,7 @@ rule paper_comparison:
         efficiency=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.report:run_paper_comparison"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.extend([f"{REPORTS}/paper_comparison.csv", f"{REPORTS}/paper_comparison.html"])
@@ -68,7 +68,7 @@ rule index:
         simulated_sessions=lambda wildcards: simulated_sessions(),
         code=code_of("sightline.adapters.report:run_index"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.append(INDEX_HTML)

@@ -20,7 +20,7 @@ rule check_session:
         spec=lambda w: SESSIONS[w.session].spec,
         code=code_of("sightline.adapters.sessions:run_check_session"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 # session.json of every session; validation.json of every observer of every valid session

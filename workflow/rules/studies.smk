@@ -42,7 +42,7 @@ rule mc2d_static_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static_chunk"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc2d_static:
@@ -72,7 +72,7 @@ rule mc2d_static:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc2d_distance_chunk:
@@ -95,10 +95,7 @@ rule mc2d_distance_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance_chunk"),
     run:
-        from sightline.studies.kernels import set_threads
-
-        set_threads(threads)
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc2d_distance:
@@ -126,7 +123,7 @@ rule mc2d_distance:
         study=config["studies"]["mc2d_distance"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule angle_sweep_2d_chunk:
@@ -148,10 +145,7 @@ rule angle_sweep_2d_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d_chunk"),
     run:
-        from sightline.studies.kernels import set_threads
-
-        set_threads(threads)
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule angle_sweep_2d:
@@ -182,7 +176,7 @@ rule angle_sweep_2d:
         study=config["studies"]["angle_sweep_2d"],
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_static_chunk:
@@ -205,7 +199,7 @@ rule mc3d_static_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static_chunk"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_static:
@@ -227,7 +221,7 @@ rule mc3d_static:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_noise_sweep_chunk:
@@ -249,10 +243,7 @@ rule mc3d_noise_sweep_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep_chunk"),
     run:
-        from sightline.studies.kernels import set_threads
-
-        set_threads(threads)
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_noise_sweep:
@@ -274,7 +265,7 @@ rule mc3d_noise_sweep:
         study=config["studies"]["mc3d_noise_sweep"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_moving_chunk:
@@ -296,10 +287,7 @@ rule mc3d_moving_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving_chunk"),
     run:
-        from sightline.studies.kernels import set_threads
-
-        set_threads(threads)
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule mc3d_moving:
@@ -326,7 +314,7 @@ rule mc3d_moving:
         study=config["studies"]["mc3d_moving"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule covariance_mapping:
@@ -355,7 +343,7 @@ rule covariance_mapping:
         study=config["studies"]["covariance_mapping"],
         code=code_of("sightline.adapters.studies.bounds:run_covariance_mapping"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule efficiency_chunk:
@@ -376,10 +364,7 @@ rule efficiency_chunk:
         chunks=CHUNKS,
         code=code_of("sightline.adapters.studies.bounds:run_efficiency_chunk"),
     run:
-        from sightline.studies.kernels import set_threads
-
-        set_threads(threads)
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule efficiency:
@@ -400,7 +385,7 @@ rule efficiency:
         study=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.studies.bounds:run_efficiency"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule zero_error_2d:
@@ -423,7 +408,7 @@ rule zero_error_2d:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_2d"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 rule zero_error_3d:
@@ -449,7 +434,7 @@ rule zero_error_3d:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_3d"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)
 
 
 TARGETS.extend(

@@ -29,4 +29,4 @@ rule validate:
         session=lambda w: dag.validation_info(SESSIONS[w.session]),
         code=code_of("sightline.adapters.validation:run_validate"),
     run:
-        run_stage(rule, input, output, params, wildcards, log)
+        run_stage(rule, input, output, params, wildcards, log, threads)

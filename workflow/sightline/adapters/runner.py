@@ -19,6 +19,7 @@ import logging
 import time
 import traceback
 from collections.abc import Callable, Sequence
+from contextvars import ContextVar
 from pathlib import Path
 from typing import Any
 
@@ -102,6 +103,7 @@ def run_stage(
     params: Any,
     wildcards: Any,
     log: Sequence[str],
+    threads: int = 1,
 ) -> None:
     """Run one job: the adapter named by ``params.code`` with the rule's objects.
 
@@ -112,6 +114,9 @@ def run_stage(
     input, output, params, wildcards, log
         Snakemake's objects for the job, passed on to the adapter (``wildcards`` only when
         the adapter takes it). ``params.code`` is :func:`code_param` of the adapter.
+    threads : int
+        The job's ``threads:`` (what Snakemake granted), for the adapter's parallel code
+        (:func:`job_threads`).
 
     Notes
     -----
@@ -125,6 +130,7 @@ def run_stage(
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
     # every file the job writes carries its record (sightline.records)
     job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
+    granted = JOB_THREADS.set(max(1, int(threads)))
     started = time.perf_counter()
     try:
         if session is not None:
@@ -154,21 +160,29 @@ def run_stage(
     finally:
         CURRENT_CODE.reset(token)
         CURRENT_JOB.reset(job)
+        JOB_THREADS.reset(granted)
         _log(log, stage, logging.INFO, usage_line(time.perf_counter() - started))
 
 
 def usage_line(elapsed_s: float) -> str:
     """What a job used, for sizing ``threads:`` and ``resources:`` (docs/cluster.md).
 
-    The peak RSS is the process's: the job's own when it runs in a process of its own (a
-    cluster job), the whole Snakemake process's when jobs run in its threads.
+    The peak RSS is the process's: the job's own where the job is a process of its own, the
+    whole Snakemake process's (a local run, a cluster group job) where jobs share one.
     """
     import resource
-    import threading
 
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    scope = "job process" if threading.current_thread() is threading.main_thread() else "shared"
-    return f"usage: {elapsed_s:.2f} s in the stage, peak RSS {peak_mb:.0f} MB ({scope})"
+    return f"usage: {elapsed_s:.2f} s in the stage, peak RSS {peak_mb:.0f} MB of its process"
+
+
+#: The ``threads:`` of the job running in this thread (set by :func:`run_stage`).
+JOB_THREADS: ContextVar[int] = ContextVar("sightline_job_threads", default=1)
+
+
+def job_threads() -> int:
+    """The threads the running job may use (its rule's ``threads:``, as Snakemake granted)."""
+    return JOB_THREADS.get()
 
 
 def _user_errors() -> tuple[type[Exception], ...]:

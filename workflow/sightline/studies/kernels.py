@@ -28,8 +28,8 @@ _INV_W = float(1.0 / HIST_LOG_WIDTH)
 def set_threads(threads: int) -> None:
     """Run the parallel kernels called from this thread on ``threads`` threads.
 
-    The rules call it with their ``threads:`` (numba's setting is per calling thread, so jobs
-    run in threads of one Snakemake process do not disturb each other).
+    The chunk jobs call it with their rule's ``threads:`` (numba's setting is per calling
+    thread, so jobs run in threads of one Snakemake process do not disturb each other).
     """
     nb.set_num_threads(max(1, min(int(threads), nb.config.NUMBA_NUM_THREADS)))
 

@@ -97,6 +97,10 @@ def run_chunk(study: ChunkedStudy, output: Any, params: Any, wildcards: Any, log
 
     ``params.chunks`` is the chunk count and ``wildcards.chunk`` this job's index.
     """
+    from sightline.adapters.runner import job_threads
+    from sightline.studies.kernels import set_threads
+
+    set_threads(job_threads())  # the chunk rule's threads: for the parallel kernels
     cfg, raw = study_settings(params, study.settings, study.stage)
     chunks, chunk = int(param(params, "chunks")), int(wildcards.chunk)
     with stage_log(log, f"{study.stage}_chunk") as logger:
