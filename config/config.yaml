@@ -237,30 +237,40 @@ fusion:                           # fuse stage: orientation per sample (quaterni
     sigma_gyro_rad_s: [0.005, 0.005, 0.005]  # gyroscope noise std per axis (Eq. 4-12), rad/s
     nogyro_attitude_walk_rad_sqrt_s: 0.05  # no gyroscope: attitude random-walk density, rad/sqrt(s)
     eps_reg: 1.0e-12              # regularisation added to P^- + R before solving (it is singular along q), -
-  smoother:                       # error-state Kalman filter with gyro-bias states, forward + RTS backward
+  smoother:                       # error-state Kalman filter with gyro-bias states, forward + RTS backward (docs/fusion.md)
+    node_rate_hz: 50.0                     # rate of the covariance and measurement updates; the gyroscope is integrated at the full rate between them (0: every sample), Hz
     gyro_noise_rad_s_sqrt_hz: 0.002        # angle random walk of the gyroscope, rad/s/sqrt(Hz)
     gyro_bias_rw_rad_s2_sqrt_hz: 1.0e-5    # gyroscope-bias random walk, rad/s^2/sqrt(Hz)
+    acc_lp_tau_s: 3.0                      # gravity: time constant of the low-pass in the gyroscope's frame that averages linear acceleration out (0: the accelerometer's own direction), s
+    acc_lp_rebias_deg_s: 1.0               # gravity: smooth again without the estimated gyro bias (and filter again) when its mean exceeds this on an axis (an uncalibrated gyroscope; the phones' 0.2-0.5 deg/s left after calibration gain nothing from it); 0 = never, deg/s
     acc_noise_rad_sqrt_s: 0.012            # gravity-direction noise density, rad*sqrt(s) (time constant = this / gyro noise, s)
-    acc_gate_mps2: 20.0                    # linear-acceleration gate: skip the accelerometer beyond this | |a| - g |, m/s^2
-    acc_deviation_noise_rad_sqrt_s_per_mps2: 0.0  # extra gravity-direction noise density per m/s^2 of | |a| - g |, rad*sqrt(s)/(m/s^2)
+    acc_deviation_noise_rad_sqrt_s_per_mps2: 0.0  # extra gravity-direction noise density per m/s^2 of the moving RMS of |a| - g, rad*sqrt(s)/(m/s^2)
+    acc_deviation_window_s: 1.0            # window of the moving RMS of |a| - g, s
+    acc_gate_mps2: 20.0                    # skip the accelerometer where that moving RMS exceeds this, m/s^2
     heading_noise_deg_sqrt_s: 2.4          # magnetometer-heading noise density, deg*sqrt(s)
-    mag_norm_gate_uT: 4.0                  # magnetic-disturbance gate: skip the magnetometer beyond this | |m| - median |m| |, uT
-    mag_dip_gate_deg: 5.0                  # ... or beyond this dip-angle deviation from the median dip, deg
-    mag_gate_window_s: 1.0                 # second pass: averaging window of the disturbance test, s
-    mag_norm_gate_mean_uT: 1.5             # ... gate on the window mean of |m| - median |m|, uT
-    mag_dip_gate_mean_deg: 2.0             # ... gate on the window mean of the dip deviation, deg
-    mag_gate_mad_factor: 5.0               # ... gates widened to at least this many robust sigmas of the window means, count
+    mag_gate_window_s: 1.0                 # averaging window of the magnetic-disturbance test, s
+    mag_norm_gate_uT: 2.5                  # disturbance gate on the window mean of |m| - the recording's most common |m|, uT
+    mag_dip_gate_deg: 4.0                  # ... and on the window mean of the dip (against the smoothed gravity) - its most common value, deg
+    mag_gate_mad_factor: 5.0               # ... gates widened to this many robust sigmas of the window means (noisy sensors), count
+    mag_gate_max_factor: 2.0               # ... but never beyond this many times the gates, count
+    mag_soft_gate: true                    # inside the gates the heading noise grows with the deviations, bool
     mag_lag: auto                          # magnetometer delay behind the gyroscope: auto (estimated from the data) or a number, s
     mag_max_lag_s: 0.05                    # search range of the automatic delay, s
     mag_tilt_coupling: true                # full heading linearisation (the magnetometer also informs tilt), bool
     mag_span_offsets: true                 # re-admit disturbed spans explained by a constant device-frame offset (attached magnet), bool
     mag_span_min_s: 3.0                    # ... spans at least this long, s
     mag_span_min_spread: 0.02              # ... with field directions spread at least this much (1 - mean resultant length), -
+    rest_detection: true                   # at rest the moving-mean gyroscope observes its bias, bool
+    rest_window_s: 1.0                     # rest: moving window, s
+    rest_gyro_deg_s: 2.0                   # rest: RMS deviation of the gyroscope from its moving mean below this, deg/s
+    rest_acc_mps2: 0.5                     # rest: RMS deviation of the accelerometer from its moving mean below this, m/s^2
+    rest_max_rate_deg_s: 2.0               # rest: every axis of the moving-mean gyroscope below this, deg/s
+    rest_min_s: 1.5                        # rest: shortest span, s
+    rest_bias_noise_deg_s_sqrt_s: 0.1      # rest: noise density of the bias observation, deg/s*sqrt(s)
     nogyro_attitude_walk_rad_sqrt_s: 0.05  # no gyroscope: attitude random-walk density, rad/sqrt(s)
-    init_window_s: 0.5                     # initial attitude from the mean acc/mag of this first span, s
+    init_window_s: 0.5                     # initial attitude from the mean gravity / field of this first span, s
     sigma_init_attitude_deg: 10.0          # initial attitude std, deg
     sigma_init_bias_rad_s: 0.02            # initial gyro-bias std, rad/s
-    two_pass: true                         # second pass with the delay and disturbance mask found by the first, bool
     smooth: true                           # run the RTS backward pass (false: forward filter only), bool
   vqf:                            # VQF (Laidig & Seel 2023, vqf package) for methods vqf_offline and vqf: its published defaults, not tuned
     tau_acc_s: 3.0                         # time constant of the inclination correction, s

@@ -5,14 +5,22 @@ warm-up that loads or compiles the numba kernels), for:
 
 * ``report_ekf core``: the compiled per-sample loop of the report's EKF;
 * ``report_ekf``: the whole call (kernel + covariance mapping);
-* ``smoother forward`` / ``smoother backward``: the two compiled loops of one pass, and
-  ``smoother pass`` their sum (the core loop of one forward + RTS pass);
-* ``smoother``: the whole call as the pipeline runs it (up to three passes, delay
-  estimation, disturbance tests);
+* ``smoother preparation``: the measurements of a recording (smoothed gravity, rest,
+  references, disturbance mask, delay; :func:`sightline.fusion.smoother.prepare_measurements`);
+* ``smoother forward`` / ``smoother backward`` / ``smoother fill``: the compiled loops of one
+  pass (forward filter at the nodes, RTS at the nodes, every sample from the nodes), and
+  ``smoother pass`` their sum;
+* ``smoother``: the whole call as the pipeline runs it (preparation, one pass, a second when
+  an attached-magnet span is re-admitted);
 * peers when installed: ``vqf_offline``, ``vqf_online`` (batch), ``imufusion`` (Python loop);
   peers are timed on the whole call (imufusion's Python loop included).
 
-Usage: ``.venv/bin/python scripts/bench_fusion.py [--trial PATH.mat] [--repeats 3]``
+Every method runs on the same input, the calibrate stage's output for the trial (config
+section ``calibration``), as in the pipeline. The last line is the speed target of the
+default: the whole ``smoother`` call against ``vqf_offline``'s.
+
+Usage: ``.venv/bin/python scripts/bench_fusion.py [--trial PATH.mat | --phone-trial NAME
+[--phone-dir DIR]] [--repeats 3]``
 """
 
 from __future__ import annotations
@@ -26,16 +34,24 @@ from pathlib import Path
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+import yaml  # noqa: E402
 
-from sightline.benchmarks.broad import PEERS, available_peers, load_trial, run_peer  # noqa: E402
+from sightline.benchmarks.broad import (  # noqa: E402
+    PEERS,
+    available_peers,
+    load_trial,
+    prepare_input,
+)
 from sightline.fusion.report_ekf import EkfNoise, ekf_kernel, run_report_ekf  # noqa: E402
 from sightline.fusion.smoother import (  # noqa: E402
     _PACK,
     SmootherParams,
     backward_kernel,
+    fill_kernel,
     forward_kernel,
     initial_attitude,
-    magnetic_references,
+    node_indices,
+    prepare_measurements,
     run_smoother,
 )
 
@@ -62,11 +78,23 @@ def best_rate(fn: Callable[[], object], n: int, repeats: int) -> tuple[float, fl
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trial", type=Path, default=DEFAULT_TRIAL, help="BROAD .mat trial")
+    ap.add_argument("--phone-trial", help="a trial of the smartphone benchmark instead")
+    ap.add_argument("--phone-dir", type=Path, default=REPO.parent / "shared/data/phone_attitude")
     ap.add_argument("--repeats", type=int, default=3, help="timed runs per method (best is kept)")
     args = ap.parse_args()
-    tr = load_trial(args.trial)
-    n = len(tr.t_s)
-    t, g, a, m = tr.t_s, tr.gyr, tr.acc, tr.mag
+    calibration = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["calibration"]
+    if args.phone_trial:
+        from sightline.benchmarks import phone
+
+        spec = next(s for s in phone.available_trials(args.phone_dir) if s.name == args.phone_trial)
+        x = phone.prepare_trial(args.phone_dir, spec, calibration).x
+        name = spec.name
+    else:
+        tr = load_trial(args.trial)
+        x = prepare_input(tr, calibration)
+        name = tr.name
+    t, g, a, m = x["t_s"], x["gyr"], x["acc"], x["mag"]
+    n = len(t)
     rates: dict[str, tuple[float, float]] = {}
 
     # report EKF
@@ -85,28 +113,35 @@ def main() -> int:
     )
     rates["report_ekf"] = best_rate(lambda: run_report_ekf(t, g, a, m, noise), n, args.repeats)
 
-    # smoother: one forward and one backward pass
+    # smoother: the compiled loops of one pass on its prepared measurements
     sp = SmootherParams()
-    refs = magnetic_references(a, m, sp.acc_gate_mps2)
-    q0 = initial_attitude(t, a, m, sp.init_window_s, 0.0)
+    prep = prepare_measurements(t, g, a, m, sp, 0.0)
+    meas, nodes = prep["meas"], node_indices(t, sp.node_rate_hz)
+    k = len(nodes)
+    q0 = initial_attitude(t, meas.up, meas.mag, sp.init_window_s, 0.0)
     p0 = np.diag([0.03] * 3 + [4e-4] * 3)
     bufs = {
-        "q_plus": np.empty((n, 4)),
-        "b_plus": np.empty((n, 3)),
-        "q_minus": np.empty((n, 4)),
-        "pp_plus": np.empty((n, 21)),
-        "pp_minus": np.empty((n, 21)),
-        "flags": np.zeros(n, np.int8),
+        "q_plus": np.empty((k, 4)),
+        "b_plus": np.empty((k, 3)),
+        "q_minus": np.empty((k, 4)),
+        "pp_plus": np.empty((k, 21)),
+        "pp_minus": np.empty((k, 21)),
+        "s_mat": np.empty((k, 9)),
+        "flags": np.zeros(k, np.int8),
     }
-    ok = np.ones(n, dtype=bool)
 
     def forward() -> None:
         forward_kernel(
             t,
             g,
-            a,
-            m,
-            ok,
+            nodes,
+            meas.up,
+            meas.acc_var,
+            meas.mag,
+            meas.mag_var,
+            meas.rest,
+            meas.gyr_rest,
+            np.radians(sp.rest_bias_noise_deg_s_sqrt_s) ** 2,
             True,
             0.0,
             q0,
@@ -114,55 +149,63 @@ def main() -> int:
             p0,
             sp.gyro_noise_rad_s_sqrt_hz**2,
             sp.gyro_bias_rw_rad_s2_sqrt_hz**2,
-            sp.acc_noise_rad_sqrt_s**2,
-            sp.acc_gate_mps2,
-            0.0,
-            refs["g_ref_mps2"],
-            np.radians(sp.heading_noise_deg_sqrt_s) ** 2,
-            sp.mag_norm_gate_uT,
-            np.radians(sp.mag_dip_gate_deg),
-            refs["m_ref_uT"],
-            np.radians(refs["dip_ref_deg"]),
             True,
             bufs["q_plus"],
             bufs["b_plus"],
             bufs["q_minus"],
             bufs["pp_plus"],
             bufs["pp_minus"],
+            bufs["s_mat"],
             _PACK,
             bufs["flags"],
         )
 
-    out_q, out_b, out_c = np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3, 3))
+    out_q, out_b, out_c = np.empty((k, 4)), np.empty((k, 3)), np.empty((k, 3, 3))
 
     def backward() -> None:
         backward_kernel(
-            t,
             True,
             bufs["q_plus"],
             bufs["b_plus"],
             bufs["q_minus"],
             bufs["pp_plus"],
             bufs["pp_minus"],
+            bufs["s_mat"],
             _PACK,
             out_q,
             out_b,
             out_c,
         )
 
+    full_q, full_b, full_c = np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3, 3))
+
+    def fill() -> None:
+        fill_kernel(t, g, nodes, True, True, out_q, out_b, out_c, full_q, full_b, full_c)
+
+    rates["smoother preparation"] = best_rate(
+        lambda: prepare_measurements(t, g, a, m, sp, 0.0), n, args.repeats
+    )
     rates["smoother forward"] = best_rate(forward, n, args.repeats)
     rates["smoother backward"] = best_rate(backward, n, args.repeats)
-    fw, bw = rates["smoother forward"], rates["smoother backward"]
-    rates["smoother pass"] = (1.0 / (1.0 / fw[0] + 1.0 / bw[0]), 1.0 / (1.0 / fw[1] + 1.0 / bw[1]))
+    rates["smoother fill"] = best_rate(fill, n, args.repeats)
+    parts = [rates[f"smoother {p}"] for p in ("forward", "backward", "fill")]
+    rates["smoother pass"] = tuple(1.0 / sum(1.0 / r[i] for r in parts) for i in (0, 1))
     rates["smoother"] = best_rate(lambda: run_smoother(t, g, a, m, sp), n, args.repeats)
 
-    for peer in available_peers({name: True for name in PEERS}):
-        rates[peer] = best_rate(lambda peer=peer: run_peer(tr, peer), n, args.repeats)
+    for peer in available_peers({p: True for p in PEERS}):
+        fn = PEERS[peer][1]
+        rates[peer] = best_rate(lambda fn=fn: fn(t, g, a, m), n, args.repeats)
 
-    print(f"{tr.name}: {n} samples at {tr.fs_hz:.1f} Hz, best of {args.repeats}")
+    print(f"{name}: {n} samples at {1 / np.median(np.diff(t)):.1f} Hz, best of {args.repeats}")
     print(f"{'method':22s} {'samples/s (wall)':>18s} {'samples/s (CPU)':>18s}")
     for name, (wall, cpu) in rates.items():
         print(f"{name:22s} {wall:18,.0f} {cpu:18,.0f}")
+    if "vqf_offline" in rates:
+        sm, vq = rates["smoother"], rates["vqf_offline"]
+        print(
+            f"speed ratio smoother / vqf_offline (whole call): {sm[1] / vq[1]:.2f} (CPU), "
+            f"{sm[0] / vq[0]:.2f} (wall)"
+        )
     return 0
 
 

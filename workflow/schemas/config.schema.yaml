@@ -1496,31 +1496,46 @@ properties:
         type: object
         additionalProperties: false
         required:
+        - node_rate_hz
         - gyro_noise_rad_s_sqrt_hz
         - gyro_bias_rw_rad_s2_sqrt_hz
+        - acc_lp_tau_s
+        - acc_lp_rebias_deg_s
         - acc_noise_rad_sqrt_s
-        - acc_gate_mps2
         - acc_deviation_noise_rad_sqrt_s_per_mps2
+        - acc_deviation_window_s
+        - acc_gate_mps2
         - heading_noise_deg_sqrt_s
+        - mag_gate_window_s
         - mag_norm_gate_uT
         - mag_dip_gate_deg
-        - mag_gate_window_s
-        - mag_norm_gate_mean_uT
-        - mag_dip_gate_mean_deg
         - mag_gate_mad_factor
+        - mag_gate_max_factor
+        - mag_soft_gate
         - mag_lag
         - mag_max_lag_s
         - mag_tilt_coupling
         - mag_span_offsets
         - mag_span_min_s
         - mag_span_min_spread
+        - rest_detection
+        - rest_window_s
+        - rest_gyro_deg_s
+        - rest_acc_mps2
+        - rest_max_rate_deg_s
+        - rest_min_s
+        - rest_bias_noise_deg_s_sqrt_s
         - nogyro_attitude_walk_rad_sqrt_s
         - init_window_s
         - sigma_init_attitude_deg
         - sigma_init_bias_rad_s
-        - two_pass
         - smooth
         properties:
+          node_rate_hz:
+            description: 'rate of the covariance and measurement updates; the gyroscope is integrated
+              at the full rate between them (0: every sample) (Hz)'
+            type: number
+            minimum: 0
           gyro_noise_rad_s_sqrt_hz:
             description: angle random walk of the gyroscope (rad/s/sqrt(Hz))
             type: number
@@ -1529,47 +1544,63 @@ properties:
             description: gyroscope-bias random walk (rad/s^2/sqrt(Hz))
             type: number
             minimum: 0
-          acc_noise_rad_sqrt_s:
-            description: gravity-direction noise density (time constant = this / gyro noise, s) (rad*sqrt(s))
+          acc_lp_tau_s:
+            description: 'gravity: time constant of the low-pass in the gyroscope''s frame that averages
+              linear acceleration out (0: the accelerometer''s own direction) (s)'
             type: number
-            exclusiveMinimum: 0
-          acc_gate_mps2:
-            description: 'linear-acceleration gate: skip the accelerometer beyond this | |a| - g | (m/s^2)'
+            minimum: 0
+          acc_lp_rebias_deg_s:
+            description: 'gravity: smooth again without the estimated gyroscope bias (and re-run) when
+              its mean exceeds this on an axis (an uncalibrated gyroscope); 0: never (deg/s)'
+            type: number
+            minimum: 0
+          acc_noise_rad_sqrt_s:
+            description: gravity-direction noise density (rad*sqrt(s))
             type: number
             exclusiveMinimum: 0
           acc_deviation_noise_rad_sqrt_s_per_mps2:
-            description: extra gravity-direction noise density per m/s^2 of | |a| - g | (rad*sqrt(s)/(m/s^2))
+            description: extra gravity-direction noise density per m/s^2 of the moving RMS of |a| - g
+              (rad*sqrt(s)/(m/s^2))
             type: number
             minimum: 0
+          acc_deviation_window_s:
+            description: window of the moving RMS of |a| - g (s)
+            type: number
+            exclusiveMinimum: 0
+          acc_gate_mps2:
+            description: skip the accelerometer where that moving RMS exceeds this (m/s^2)
+            type: number
+            exclusiveMinimum: 0
           heading_noise_deg_sqrt_s:
             description: magnetometer-heading noise density (deg*sqrt(s))
             type: number
             exclusiveMinimum: 0
+          mag_gate_window_s:
+            description: averaging window of the magnetic-disturbance test (s)
+            type: number
+            exclusiveMinimum: 0
           mag_norm_gate_uT:
-            description: 'magnetic-disturbance gate: skip the magnetometer beyond this | |m| - median
-              |m| | (uT)'
+            description: disturbance gate on the window mean of |m| - the recording's most common |m|
+              (uT)
             type: number
             exclusiveMinimum: 0
           mag_dip_gate_deg:
-            description: '... or beyond this dip-angle deviation from the median dip (deg)'
-            type: number
-            exclusiveMinimum: 0
-          mag_gate_window_s:
-            description: 'second pass: averaging window of the disturbance test (s)'
-            type: number
-            minimum: 0
-          mag_norm_gate_mean_uT:
-            description: '... gate on the window mean of |m| - median |m| (uT)'
-            type: number
-            exclusiveMinimum: 0
-          mag_dip_gate_mean_deg:
-            description: '... gate on the window mean of the dip deviation (deg)'
+            description: '... and on the window mean of the dip (against the smoothed gravity) - its most
+              common value (deg)'
             type: number
             exclusiveMinimum: 0
           mag_gate_mad_factor:
-            description: '... gates widened to at least this many robust sigmas of the window means (count)'
+            description: '... gates widened to this many robust sigmas of the window means (noisy sensors)
+              (count)'
             type: number
             minimum: 0
+          mag_gate_max_factor:
+            description: '... but never beyond this many times the gates (count)'
+            type: number
+            minimum: 1
+          mag_soft_gate:
+            description: inside the gates the heading noise grows with the deviations (bool)
+            type: boolean
           mag_lag:
             description: 'magnetometer delay behind the gyroscope: auto (estimated from the data) or a
               number (s)'
@@ -1601,12 +1632,39 @@ properties:
             type: number
             minimum: 0
             maximum: 1
+          rest_detection:
+            description: at rest the moving-mean gyroscope observes its bias (bool)
+            type: boolean
+          rest_window_s:
+            description: 'rest: moving window (s)'
+            type: number
+            exclusiveMinimum: 0
+          rest_gyro_deg_s:
+            description: 'rest: RMS deviation of the gyroscope from its moving mean below this (deg/s)'
+            type: number
+            exclusiveMinimum: 0
+          rest_acc_mps2:
+            description: 'rest: RMS deviation of the accelerometer from its moving mean below this (m/s^2)'
+            type: number
+            exclusiveMinimum: 0
+          rest_max_rate_deg_s:
+            description: 'rest: every axis of the moving-mean gyroscope below this (deg/s)'
+            type: number
+            exclusiveMinimum: 0
+          rest_min_s:
+            description: 'rest: shortest span (s)'
+            type: number
+            minimum: 0
+          rest_bias_noise_deg_s_sqrt_s:
+            description: 'rest: noise density of the bias observation (deg/s*sqrt(s))'
+            type: number
+            exclusiveMinimum: 0
           nogyro_attitude_walk_rad_sqrt_s:
             description: 'no gyroscope: attitude random-walk density (rad/sqrt(s))'
             type: number
             exclusiveMinimum: 0
           init_window_s:
-            description: initial attitude from the mean acc/mag of this first span (s)
+            description: initial attitude from the mean gravity / field of this first span (s)
             type: number
             exclusiveMinimum: 0
           sigma_init_attitude_deg:
@@ -1617,9 +1675,6 @@ properties:
             description: initial gyro-bias std (rad/s)
             type: number
             exclusiveMinimum: 0
-          two_pass:
-            description: second pass with the delay and disturbance mask found by the first (bool)
-            type: boolean
           smooth:
             description: 'run the RTS backward pass (false: forward filter only) (bool)'
             type: boolean

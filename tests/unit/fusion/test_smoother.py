@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from sightline.errors import SightlineError
 from sightline.fusion import angle_deg, fuse
@@ -13,6 +14,11 @@ from sightline.fusion.pointing import orientation_columns, pointing_angles, reso
 from sightline.fusion.smoother import SmootherParams, estimate_mag_lag, run_smoother
 from sightline.fusion.synthetic import simulate
 from sightline.quaternion import from_ypr_deg
+
+
+@pytest.fixture(scope="module")
+def fusion_cfg(repo_root):
+    return yaml.safe_load((repo_root / "config" / "config.yaml").read_text())["fusion"]
 
 
 def rms(x: np.ndarray) -> float:
@@ -24,7 +30,7 @@ def test_smoother_tracks_known_motion(kind):
     rec = simulate(kind, duration_s=30.0, fs_hz=100.0, rate_rad_s=0.6, seed=10)
     res = run_smoother(rec.t_s, rec.gyr, rec.acc, rec.mag, SmootherParams(), rec.declination_deg)
     assert rms(angle_deg(res.q, rec.q_true)) < 0.2
-    assert res.info["gyro_used"] and res.info["passes"] >= 2
+    assert res.info["gyro_used"] and res.info["passes"] == 1
 
 
 def test_smoother_estimates_the_gyro_bias_and_smoothing_shrinks_the_covariance():
@@ -69,6 +75,51 @@ def test_smoother_gates_a_magnetic_disturbance(frame):
         assert (res.flags[span] & 2 > 0).mean() > 0.7
     else:  # iron in the room: not an offset in device axes, stays rejected
         assert not spans[0]["accepted"] and (res.flags[span] & 2 > 0).mean() < 0.05
+
+
+def test_swinging_sustained_acceleration_does_not_collapse_the_default(fusion_cfg):
+    """A phone swinging at the end of an arm (peak 3 rad/s, centripetal acceleration up to
+    5 m/s^2 along the arm for the whole swing, tangential up to 8 m/s^2), 60 s with a gyro
+    bias: the default stays within 0.5 deg RMS (docs/fusion.md); taking the accelerometer's
+    own direction as gravity instead (acc_lp_tau_s 0) collapses."""
+    rec = simulate(
+        "swing",
+        duration_s=60.0,
+        fs_hz=100.0,
+        rate_rad_s=3.0,
+        sigma_gyro_rad_s=0.003,
+        gyro_bias_rad_s=(0.002, -0.003, 0.004),
+        seed=5,
+    )
+    res = fuse(rec.t_s, rec.gyr, rec.acc, rec.mag, fusion_cfg, rec.declination_deg)
+    err = angle_deg(res.q, rec.q_true)
+    assert rms(err) < 0.5 and res.info["mag_used_fraction"] > 0.9
+    raw = {**fusion_cfg, "smoother": {**fusion_cfg["smoother"], "acc_lp_tau_s": 0.0}}
+    res_raw = fuse(rec.t_s, rec.gyr, rec.acc, rec.mag, raw, rec.declination_deg)
+    assert rms(angle_deg(res_raw.q, rec.q_true)) > 10.0
+
+
+def test_constant_magnetic_disturbance_while_swinging(fusion_cfg):
+    """A constant disturbance (iron fixed in the room, 12.7 uT north-up, 20 s of a 60-s
+    swinging recording: the dip changes by 14 deg, the norm by 5 uT): rejected on the dip
+    against the smoothed gravity and the norm, so the default stays within 1 deg RMS over the
+    disturbed span and overall (docs/fusion.md)."""
+    rec = simulate(
+        "swing",
+        duration_s=60.0,
+        fs_hz=100.0,
+        rate_rad_s=2.5,
+        sigma_gyro_rad_s=0.003,
+        disturbance_uT=(0.0, 9.0, 9.0),
+        disturbance_span_s=(20.0, 40.0),
+        seed=6,
+    )
+    res = fuse(rec.t_s, rec.gyr, rec.acc, rec.mag, fusion_cfg, rec.declination_deg)
+    err = angle_deg(res.q, rec.q_true)
+    span = (rec.t_s >= 20.0) & (rec.t_s < 40.0)
+    assert rms(err[span]) < 1.0 and rms(err) < 1.0
+    assert res.mag_used[span].mean() < 0.05  # the magnetometer rejected there
+    assert res.mag_used[~span].mean() > 0.8  # and used elsewhere
 
 
 def test_smoother_finds_a_magnetometer_delay():

@@ -123,10 +123,7 @@ def fuse(
     if method == "smoother":
         from sightline.fusion.smoother import SmootherParams, run_smoother
 
-        try:
-            sp = SmootherParams.from_mapping(params["smoother"])
-        except TypeError as exc:
-            raise ConfigError(f"config fusion.smoother: {exc}") from exc
+        sp = SmootherParams.from_mapping(params.get("smoother"), "fusion.smoother")
         res = run_smoother(t_s, g, acc, mag, sp, declination_deg)
         info = {"method": method, **res.info}
         return FusionResult(res.q, res.cov, res.flags & 1 > 0, res.flags & 2 > 0, info)

@@ -38,10 +38,11 @@ def qnormalize(w, x, y, z):
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def qexp(rx, ry, rz):
     """Quaternion of the rotation vector ``(rx, ry, rz)`` (axis * angle, rad): the exp map."""
-    angle = math.sqrt(rx * rx + ry * ry + rz * rz)
-    if angle < 1e-9:
-        k = 0.5 - angle * angle / 48.0
-        return 1.0 - angle * angle / 8.0, k * rx, k * ry, k * rz
+    a2 = rx * rx + ry * ry + rz * rz
+    if a2 < 4e-4:  # below 0.02 rad the series to angle^2 is exact to 1e-10 (no trigonometry)
+        k = 0.5 - a2 / 48.0
+        return 1.0 - a2 / 8.0 + a2 * a2 / 384.0, k * rx, k * ry, k * rz
+    angle = math.sqrt(a2)
     k = math.sin(0.5 * angle) / angle
     return math.cos(0.5 * angle), k * rx, k * ry, k * rz
 

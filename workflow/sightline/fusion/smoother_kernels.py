@@ -22,6 +22,7 @@ from sightline.fusion.quatmath import (
     qmul,
     qnormalize,
     qrot,
+    qrot_inv,
 )
 
 # packed upper-triangle index of a symmetric 6 x 6 matrix
@@ -136,13 +137,37 @@ def _update(p, hrow0, hrow1, nrows, y0, y1, r0, dx, ph0, ph1, k0, k1):
             p[j, i] = v
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
+def _update_bias(p, i, y, r, dx, ph):
+    """Scalar Kalman update of the 6-state error with the measurement ``db_i = y`` (variance
+    ``r``): a rest observation of the gyroscope bias. Updates ``p`` in place and writes the
+    error estimate into ``dx``; ``ph`` (6,) is a work array."""
+    c = 3 + i
+    s = p[c, c] + r
+    for m in range(6):
+        ph[m] = p[m, c]
+    for m in range(6):
+        dx[m] = ph[m] / s * y
+    for m in range(6):
+        km = ph[m] / s
+        for j in range(m, 6):
+            v = p[m, j] - km * ph[j]
+            p[m, j] = v
+            p[j, m] = v
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
 def forward_kernel(
     t,
     gyr,
-    acc,
+    nodes,
+    acc_dir,
+    acc_var,
     mag,
-    mag_ok,
+    mag_var,
+    rest,
+    gyr_rest,
+    rest_var,
     use_gyro,
     decl_rad,
     q0,
@@ -150,37 +175,42 @@ def forward_kernel(
     p0,
     gyro_var_density,
     bias_var_density,
-    acc_var_density,
-    acc_gate,
-    acc_dev_var_density,
-    g_ref,
-    heading_var_density,
-    mag_norm_gate,
-    mag_dip_gate,
-    m_ref,
-    dip_ref,
     tilt_coupling,
     q_plus,
     b_plus,
     q_minus,
     pp_plus,
     pp_minus,
+    s_mat,
     idx,
     flags,
 ):
-    """Forward error-state Kalman filter over N samples (see the module docstring).
+    """Forward error-state Kalman filter (see :mod:`sightline.fusion.smoother`).
 
-    Noise is given as densities so that the result does not depend on the sampling rate:
-    process variances per step are ``density * dt``, measurement variances ``density / dt``.
-    ``mag_ok`` (N,) bool marks the magnetometer samples that may be used at all.
+    The nominal orientation is propagated with the gyroscope at every sample; the covariance
+    and the measurement updates run at the ``nodes`` (M,) sample indices (increasing, first 0,
+    last N - 1): between nodes ``F = [[I, -S], [0, I]]`` with ``S = sum_k R(q_k) dt_k`` and the
+    process noise of the elapsed time.
 
-    Writes ``q_plus`` (N, 4), ``b_plus`` (N, 3), ``q_minus`` (N, 4) the prediction at k, packed
-    covariances ``pp_plus`` / ``pp_minus`` (N, 21) and ``flags`` (N,) int8: bit 0 accelerometer
-    used, bit 1 magnetometer used.
+    Measurements come with a per-sample variance *density* (the variance of one update is the
+    density over the node interval); a non-finite density skips that measurement:
+
+    * ``acc_dir`` (N, 3): the gravity direction ("up") in device axes, unit vectors;
+      ``acc_var`` (N,) its density, rad^2 s;
+    * ``mag`` (N, 3): the magnetic field (any unit); ``mag_var`` (N,) the heading density,
+      rad^2 s;
+    * ``rest`` (N,) bool, ``gyr_rest`` (N, 3) rad/s: at rest the (moving-mean) gyroscope reads
+      its bias; ``rest_var`` its density per axis, (rad/s)^2 s.
+
+    Writes, per node, ``q_plus`` (M, 4), ``b_plus`` (M, 3), ``q_minus`` (M, 4) the
+    prediction, packed covariances ``pp_plus`` / ``pp_minus`` (M, 21), ``s_mat`` (M, 9) the
+    ``S`` from the previous node, and ``flags`` (M,) int8: bit 0 accelerometer used, bit 1
+    magnetometer used, bit 2 rest update.
     """
-    n = t.shape[0]
+    m_nodes = nodes.shape[0]
     p = np.empty((6, 6))
     rm = np.empty((3, 3))
+    sm = np.empty((3, 3))
     mm = np.empty((3, 3))
     nn = np.empty((3, 3))
     h0 = np.empty(3)
@@ -195,108 +225,144 @@ def forward_kernel(
             p[i, j] = p0[i, j]
     qw, qx, qy, qz = q0[0], q0[1], q0[2], q0[3]
     bx, by, bz = b0[0], b0[1], b0[2]
-    dt0 = t[1] - t[0] if n > 1 else 1.0
-    for k in range(n):
-        dt = t[k] - t[k - 1] if k > 0 else dt0
-        if k > 0:
+    n = t.shape[0]
+    dt0 = (t[n - 1] - t[0]) / (n - 1) if n > 1 else 1.0
+    for jn in range(m_nodes):
+        k = nodes[jn]
+        span = dt0
+        for i in range(3):
+            for j in range(3):
+                sm[i, j] = 0.0
+        if jn > 0:
+            span = t[k] - t[nodes[jn - 1]]
+            for kk in range(nodes[jn - 1] + 1, k + 1):
+                if use_gyro:
+                    dt = t[kk] - t[kk - 1]
+                    wx, wy, wz = gyr[kk, 0] - bx, gyr[kk, 1] - by, gyr[kk, 2] - bz
+                    if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
+                        wx, wy, wz = 0.0, 0.0, 0.0
+                    ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
+                    qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
+                    qmatrix(qw, qx, qy, qz, rm)
+                    for i in range(3):
+                        for j in range(3):
+                            sm[i, j] += rm[i, j] * dt
             if use_gyro:
-                wx, wy, wz = gyr[k, 0] - bx, gyr[k, 1] - by, gyr[k, 2] - bz
-                if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
-                    wx, wy, wz = 0.0, 0.0, 0.0
-                ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
-                qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
-                qmatrix(qw, qx, qy, qz, rm)
-                # F = [[I, -R dt], [0, I]]: M = R Pbb, N = Pab R^T
+                # F = [[I, -S], [0, I]]: M = S Pbb, N = Pab S^T
                 for i in range(3):
                     for j in range(3):
                         a_ = 0.0
                         c_ = 0.0
                         for m in range(3):
-                            a_ += rm[i, m] * p[3 + m, 3 + j]
-                            c_ += p[i, 3 + m] * rm[j, m]
+                            a_ += sm[i, m] * p[3 + m, 3 + j]
+                            c_ += p[i, 3 + m] * sm[j, m]
                         mm[i, j] = a_
                         nn[i, j] = c_
-                qa = gyro_var_density * dt
+                qa = gyro_var_density * span
                 for i in range(3):
                     for j in range(i, 3):
                         mr = 0.0
                         for m in range(3):
-                            mr += mm[i, m] * rm[j, m]
-                        v = p[i, j] - dt * (nn[i, j] + nn[j, i]) + dt * dt * mr
+                            mr += mm[i, m] * sm[j, m]
+                        v = p[i, j] - (nn[i, j] + nn[j, i]) + mr
                         if i == j:
                             v += qa
                         p[i, j] = v
                         p[j, i] = v
                 for i in range(3):
                     for j in range(3):
-                        v = p[i, 3 + j] - dt * mm[i, j]
+                        v = p[i, 3 + j] - mm[i, j]
                         p[i, 3 + j] = v
                         p[3 + j, i] = v
-                qb = bias_var_density * dt
+                qb = bias_var_density * span
                 for i in range(3):
                     p[3 + i, 3 + i] += qb
             else:
-                qa = gyro_var_density * dt
+                qa = gyro_var_density * span
                 for i in range(3):
                     p[i, i] += qa
-        q_minus[k, 0], q_minus[k, 1], q_minus[k, 2], q_minus[k, 3] = qw, qx, qy, qz
-        _pack(p, pp_minus, k, idx)
+        for i in range(3):
+            for j in range(3):
+                s_mat[jn, 3 * i + j] = sm[i, j]
+        q_minus[jn, 0], q_minus[jn, 1], q_minus[jn, 2], q_minus[jn, 3] = qw, qx, qy, qz
+        _pack(p, pp_minus, jn, idx)
         fl = 0
-        # accelerometer: gravity direction, linear-acceleration gating
-        ax, ay, az = acc[k, 0], acc[k, 1], acc[k, 2]
-        an = math.sqrt(ax * ax + ay * ay + az * az)
-        if math.isfinite(an) and an > 0.0:
-            dev = abs(an - g_ref)
-            if dev <= acc_gate:
-                aex, aey, aez = qrot(qw, qx, qy, qz, ax / an, ay / an, az / an)
+        # accelerometer: the gravity direction
+        va = acc_var[k]
+        if math.isfinite(va):
+            ux, uy, uz = acc_dir[k, 0], acc_dir[k, 1], acc_dir[k, 2]
+            if math.isfinite(ux) and math.isfinite(uy) and math.isfinite(uz):
+                aex, aey, aez = qrot(qw, qx, qy, qz, ux, uy, uz)
                 # residual e_U - a_e = -[a_e x] dtheta, rows E and N
                 h0[0], h0[1], h0[2] = 0.0, aez, -aey
                 h1[0], h1[1], h1[2] = -aez, 0.0, aex
-                r = (acc_var_density + acc_dev_var_density * dev * dev) / dt
-                _update(p, h0, h1, 2, -aex, -aey, r, dx, w0, w1, w2, w3)
+                _update(p, h0, h1, 2, -aex, -aey, va / span, dx, w0, w1, w2, w3)
                 ew, ex, ey, ez = qexp(dx[0], dx[1], dx[2])
                 qw, qx, qy, qz = qnormalize(*qmul(ew, ex, ey, ez, qw, qx, qy, qz))
                 if use_gyro:
                     bx, by, bz = bx + dx[3], by + dx[4], bz + dx[5]
                 fl |= 1
-        # magnetometer: heading only, magnetic-disturbance gating
-        if mag_ok[k]:
+        # magnetometer: heading only
+        vm = mag_var[k]
+        if math.isfinite(vm):
             mx, my, mz = mag[k, 0], mag[k, 1], mag[k, 2]
             mn = math.sqrt(mx * mx + my * my + mz * mz)
-            if math.isfinite(mn) and mn > 0.0 and abs(mn - m_ref) <= mag_norm_gate:
+            if math.isfinite(mn) and mn > 0.0:
                 mex, mey, mez = qrot(qw, qx, qy, qz, mx / mn, my / mn, mz / mn)
-                dip = math.asin(max(-1.0, min(1.0, -mez)))  # positive down
                 hh = mex * mex + mey * mey
-                if abs(dip - dip_ref) <= mag_dip_gate and hh > 1e-6:
+                if hh > 1e-6:
                     y = decl_rad - math.atan2(mex, mey)
                     y = (y + math.pi) % (2.0 * math.pi) - math.pi
                     if tilt_coupling:
                         h0[0], h0[1], h0[2] = mez * mex / hh, mez * mey / hh, -1.0
                     else:
                         h0[0], h0[1], h0[2] = 0.0, 0.0, -1.0
-                    r = heading_var_density / dt
-                    _update(p, h0, h1, 1, y, 0.0, r, dx, w0, w1, w2, w3)
+                    _update(p, h0, h1, 1, y, 0.0, vm / span, dx, w0, w1, w2, w3)
                     ew, ex, ey, ez = qexp(dx[0], dx[1], dx[2])
                     qw, qx, qy, qz = qnormalize(*qmul(ew, ex, ey, ez, qw, qx, qy, qz))
                     if use_gyro:
                         bx, by, bz = bx + dx[3], by + dx[4], bz + dx[5]
                     fl |= 2
-        flags[k] = fl
-        q_plus[k, 0], q_plus[k, 1], q_plus[k, 2], q_plus[k, 3] = qw, qx, qy, qz
-        b_plus[k, 0], b_plus[k, 1], b_plus[k, 2] = bx, by, bz
-        _pack(p, pp_plus, k, idx)
+        # rest: the moving-mean gyroscope is its bias
+        if use_gyro and rest[k]:
+            r = rest_var / span
+            for i in range(3):
+                bi = bx if i == 0 else (by if i == 1 else bz)
+                _update_bias(p, i, gyr_rest[k, i] - bi, r, dx, w0)
+                ew, ex, ey, ez = qexp(dx[0], dx[1], dx[2])
+                qw, qx, qy, qz = qnormalize(*qmul(ew, ex, ey, ez, qw, qx, qy, qz))
+                bx, by, bz = bx + dx[3], by + dx[4], bz + dx[5]
+            fl |= 4
+        flags[jn] = fl
+        q_plus[jn, 0], q_plus[jn, 1], q_plus[jn, 2], q_plus[jn, 3] = qw, qx, qy, qz
+        b_plus[jn, 0], b_plus[jn, 1], b_plus[jn, 2] = bx, by, bz
+        _pack(p, pp_plus, jn, idx)
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def backward_kernel(t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, idx, q_s, b_s, cov_s):
-    """Rauch-Tung-Striebel backward pass over the forward results.
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
+def rotate_kernel(q, v, inverse, out):
+    """``R(q_k) v_k`` (or ``R(q_k)^T v_k`` with ``inverse``) for (N, 4) and (N, 3)."""
+    for k in range(q.shape[0]):
+        if inverse:
+            a, b, c = qrot_inv(q[k, 0], q[k, 1], q[k, 2], q[k, 3], v[k, 0], v[k, 1], v[k, 2])
+        else:
+            a, b, c = qrot(q[k, 0], q[k, 1], q[k, 2], q[k, 3], v[k, 0], v[k, 1], v[k, 2])
+        out[k, 0], out[k, 1], out[k, 2] = a, b, c
 
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
+def backward_kernel(
+    use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, s_mat, idx, q_s, b_s, cov_s
+):
+    """Rauch-Tung-Striebel backward pass over the forward results at the M nodes.
+
+    ``F_{k+1} = [[I, -S_{k+1}], [0, I]]`` (``s_mat`` (M, 9) from :func:`forward_kernel`);
     ``C_k = P_k^+ F_{k+1}^T (P_{k+1}^-)^{-1}``; the smoothed error at ``k`` is ``C_k`` times the
     difference between the smoothed and the predicted state at ``k+1``, injected into
     ``x_k^+``; ``P_k^s = P_k^+ + C_k (P_{k+1}^s - P_{k+1}^-) C_k^T``. Writes ``q_s`` (N, 4),
-    ``b_s`` (N, 3) and the attitude block of ``P^s`` into ``cov_s`` (N, 3, 3) (rad^2).
+    ``b_s`` (M, 3) and the attitude block of ``P^s`` into ``cov_s`` (M, 3, 3) (rad^2).
     """
-    n = t.shape[0]
+    n = q_plus.shape[0]
     ps = np.empty((6, 6))
     pp = np.empty((6, 6))
     pm = np.empty((6, 6))
@@ -304,7 +370,6 @@ def backward_kernel(t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, idx
     ct = np.empty((6, 6))
     dd = np.empty((6, 6))
     tmp = np.empty((6, 6))
-    rm = np.empty((3, 3))
     lo = np.empty((6, 6))
     yv = np.empty(6)
     d = np.empty(6)
@@ -320,15 +385,13 @@ def backward_kernel(t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, idx
     for k in range(n - 2, -1, -1):
         _unpack(pp_plus, k, pp, idx)
         _unpack(pp_minus, k + 1, pm, idx)
-        dt = t[k + 1] - t[k]
-        # F P^+ with F = [[I, -R dt], [0, I]] (R of the prediction at k+1)
+        # F P^+ with F = [[I, -S], [0, I]] (S accumulated up to node k+1)
         if use_gyro:
-            qmatrix(q_minus[k + 1, 0], q_minus[k + 1, 1], q_minus[k + 1, 2], q_minus[k + 1, 3], rm)
             for i in range(3):
                 for j in range(6):
                     a_ = pp[i, j]
                     for m in range(3):
-                        a_ -= dt * rm[i, m] * pp[3 + m, j]
+                        a_ -= s_mat[k + 1, 3 * i + m] * pp[3 + m, j]
                     fp[i, j] = a_
             for i in range(3, 6):
                 for j in range(6):
@@ -385,9 +448,11 @@ def backward_kernel(t, use_gyro, q_plus, b_plus, q_minus, pp_plus, pp_minus, idx
                 cov_s[k, i, j] = ps[i, j]
 
 
-@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
-def _lag_scores(q, mag, ok, shifts, stride, scores):
-    """Spread of the magnetometer in ENU, ``1 - |mean unit vector|``, for each integer shift.
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
+def _lag_scores(q, mag, ok, shifts, stride, chunk, scores):
+    """Spread of the magnetometer in the frame of ``q``, ``1 - |mean unit vector|`` per chunk
+    of ``chunk`` samples (weighted by their count, so a slowly drifting ``q`` does no harm),
+    for each integer shift.
 
     ``q`` (N, 4) orientations, ``mag`` (N, 3), ``ok`` (N,) usable samples, ``shifts`` (S,)
     sample shifts (the field at ``k`` is read from ``k + shift``), every ``stride``-th sample.
@@ -395,22 +460,87 @@ def _lag_scores(q, mag, ok, shifts, stride, scores):
     n = q.shape[0]
     for si in range(shifts.shape[0]):
         s = shifts[si]
-        sx = 0.0
-        sy = 0.0
-        sz = 0.0
-        cnt = 0
-        for k in range(0, n, stride):
-            j = k + s
-            if j < 0 or j >= n or not ok[k] or not ok[j]:
-                continue
-            mx, my, mz = mag[j, 0], mag[j, 1], mag[j, 2]
-            mn = math.sqrt(mx * mx + my * my + mz * mz)
-            ex, ey, ez = qrot(q[k, 0], q[k, 1], q[k, 2], q[k, 3], mx / mn, my / mn, mz / mn)
-            sx += ex
-            sy += ey
-            sz += ez
-            cnt += 1
-        if cnt == 0:
+        total = 0.0
+        cnt_all = 0
+        for c0 in range(0, n, chunk):
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+            cnt = 0
+            for k in range(c0, min(n, c0 + chunk), stride):
+                j = k + s
+                if j < 0 or j >= n or not ok[k] or not ok[j]:
+                    continue
+                mx, my, mz = mag[j, 0], mag[j, 1], mag[j, 2]
+                mn = math.sqrt(mx * mx + my * my + mz * mz)
+                if not (mn > 0.0):
+                    continue
+                ex, ey, ez = qrot(q[k, 0], q[k, 1], q[k, 2], q[k, 3], mx / mn, my / mn, mz / mn)
+                sx += ex
+                sy += ey
+                sz += ez
+                cnt += 1
+            if cnt > 0:
+                total += cnt - math.sqrt(sx * sx + sy * sy + sz * sz)
+                cnt_all += cnt
+        if cnt_all == 0:
             scores[si] = math.nan
         else:
-            scores[si] = 1.0 - math.sqrt(sx * sx + sy * sy + sz * sz) / cnt
+            scores[si] = total / cnt_all
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy", nogil=True)
+def fill_kernel(t, gyr, nodes, use_gyro, blend, q_n, b_n, cov_n, q_out, b_out, cov_out):
+    """Every sample from the node estimates: from node ``j`` the gyroscope (less the node's
+    bias) is integrated up to node ``j + 1``; with ``blend`` the mismatch
+    ``e = log(q_{j+1} * conj(q_prop))`` there is spread linearly over the interval,
+    ``q_k = exp(f e) * q_prop_k`` (exact at both nodes), else (a forward filter) none. Without
+    a gyroscope the nodes are slerped. Bias and covariance are the node's before the next."""
+    m_nodes = nodes.shape[0]
+    for jn in range(m_nodes):
+        k0 = nodes[jn]
+        for i in range(4):
+            q_out[k0, i] = q_n[jn, i]
+        for i in range(3):
+            b_out[k0, i] = b_n[jn, i]
+            for j in range(3):
+                cov_out[k0, i, j] = cov_n[jn, i, j]
+        if jn == m_nodes - 1:
+            break
+        k1 = nodes[jn + 1]
+        qw, qx, qy, qz = q_n[jn, 0], q_n[jn, 1], q_n[jn, 2], q_n[jn, 3]
+        bx, by, bz = b_n[jn, 0], b_n[jn, 1], b_n[jn, 2]
+        for kk in range(k0 + 1, k1 + 1):
+            if use_gyro:
+                dt = t[kk] - t[kk - 1]
+                wx, wy, wz = gyr[kk, 0] - bx, gyr[kk, 1] - by, gyr[kk, 2] - bz
+                if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
+                    wx, wy, wz = 0.0, 0.0, 0.0
+                ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
+                qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
+            q_out[kk, 0], q_out[kk, 1], q_out[kk, 2], q_out[kk, 3] = qw, qx, qy, qz
+        ex_, ey_, ez_ = 0.0, 0.0, 0.0
+        if blend or not use_gyro:
+            ex_, ey_, ez_ = qlog(
+                *qmul(
+                    q_n[jn + 1, 0],
+                    q_n[jn + 1, 1],
+                    q_n[jn + 1, 2],
+                    q_n[jn + 1, 3],
+                    qw,
+                    -qx,
+                    -qy,
+                    -qz,
+                )
+            )
+        span = t[k1] - t[k0]
+        for kk in range(k0 + 1, k1):
+            f = (t[kk] - t[k0]) / span
+            ew, ex, ey, ez = qexp(f * ex_, f * ey_, f * ez_)
+            pw, px, py, pz = q_out[kk, 0], q_out[kk, 1], q_out[kk, 2], q_out[kk, 3]
+            pw, px, py, pz = qnormalize(*qmul(ew, ex, ey, ez, pw, px, py, pz))
+            q_out[kk, 0], q_out[kk, 1], q_out[kk, 2], q_out[kk, 3] = pw, px, py, pz
+            for i in range(3):
+                b_out[kk, i] = b_n[jn, i]
+                for j in range(3):
+                    cov_out[kk, i, j] = cov_n[jn, i, j]

@@ -2,7 +2,8 @@
 
 The true orientation is a smooth function of time; the gyroscope sample ``k`` is the exact
 body rate that turns ``q_{k-1}`` into ``q_k`` (the propagation model of both filters), the
-accelerometer the gravity reaction (plus an optional linear acceleration) and the
+accelerometer the gravity reaction (plus, for ``kind="swing"``, the sustained linear
+acceleration of a phone swinging at the end of an arm, as in the hand of a walker) and the
 magnetometer the Earth's field, both in device axes, with white noise, a gyroscope bias, an
 optional magnetic disturbance span and an optional magnetometer delay.
 """
@@ -32,7 +33,8 @@ class SyntheticRecording:
 
 
 def trajectory(kind: str, t: np.ndarray, q0: np.ndarray, rate_rad_s: float) -> np.ndarray:
-    """True orientations (N, 4): ``static``, ``constant_rate`` (fixed axis) or ``wobble``."""
+    """True orientations (N, 4): ``static``, ``constant_rate`` (fixed axis), ``wobble`` or
+    ``swing`` (a pendulum about the east axis of peak rate ``rate_rad_s``)."""
     if kind == "static":
         return np.tile(normalize(q0), (len(t), 1))
     if kind == "constant_rate":
@@ -49,7 +51,46 @@ def trajectory(kind: str, t: np.ndarray, q0: np.ndarray, rate_rad_s: float) -> n
             axis=1,
         )
         return normalize(multiply(q0, from_rotvec(rv)))
-    raise ValueError(f"unknown trajectory {kind!r}: expected static, constant_rate or wobble")
+    if kind == "swing":
+        theta = swing_angle(t, rate_rad_s)
+        turn = np.stack([theta, 0 * t, 0 * t], axis=1)  # about ENU east
+        return normalize(multiply(from_rotvec(turn), q0))
+    raise ValueError(
+        f"unknown trajectory {kind!r}: expected static, constant_rate, wobble or swing"
+    )
+
+
+#: The swinging arm: pendulum radius (m) and frequency (Hz) of ``kind="swing"``.
+SWING_RADIUS_M = 0.6
+SWING_FREQUENCY_HZ = 0.9
+
+
+def swing_angle(t: np.ndarray, peak_rate_rad_s: float) -> np.ndarray:
+    """Arm angle (rad) of the swing: ``theta0 sin(2 pi f t)`` with peak rate ``theta0 2 pi f``."""
+    w = 2 * np.pi * SWING_FREQUENCY_HZ
+    return peak_rate_rad_s / w * np.sin(w * t)
+
+
+def swing_acceleration_enu(t: np.ndarray, peak_rate_rad_s: float) -> np.ndarray:
+    """Linear acceleration (N, 3) m/s^2 in ENU of a device at the end of an arm of
+    ``SWING_RADIUS_M`` swinging about the east axis through the shoulder: position
+    ``r (0, sin theta, -cos theta)``, so ``a = r (0, th'' cos - th'^2 sin, th'' sin + th'^2 cos)``
+    (tangential and centripetal parts; the centripetal one points along the arm at the device
+    for the whole swing)."""
+    w = 2 * np.pi * SWING_FREQUENCY_HZ
+    th0 = peak_rate_rad_s / w
+    th = th0 * np.sin(w * t)
+    thd = th0 * w * np.cos(w * t)
+    thdd = -th0 * w * w * np.sin(w * t)
+    r = SWING_RADIUS_M
+    return np.stack(
+        [
+            0 * t,
+            r * (thdd * np.cos(th) - thd**2 * np.sin(th)),
+            r * (thdd * np.sin(th) + thd**2 * np.cos(th)),
+        ],
+        axis=1,
+    )
 
 
 def simulate(
@@ -85,7 +126,10 @@ def simulate(
     gyr = np.vstack([rel[:1], rel]) + np.asarray(gyro_bias_rad_s, float)
     gyr = gyr + rng.normal(scale=sigma_gyro_rad_s, size=gyr.shape)
     qc = conjugate(q)
-    acc = rotate(qc, np.tile([0.0, 0.0, GRAVITY_MPS2], (n, 1)))
+    specific = np.tile([0.0, 0.0, GRAVITY_MPS2], (n, 1))  # at rest: the reaction to gravity
+    if kind == "swing":
+        specific = specific + swing_acceleration_enu(t, rate_rad_s)
+    acc = rotate(qc, specific)
     acc = acc + rng.normal(scale=sigma_acc_mps2, size=acc.shape)
     field = np.tile(np.asarray(field_enu_uT, float), (n, 1))
     mag = rotate(qc, field)

@@ -44,58 +44,82 @@ class ReportEkf(Section):
 
 @dataclass(frozen=True)
 class Smoother(Section):
-    """``fusion.smoother``: error-state Kalman filter with gyro-bias states, forward + RTS."""
+    """``fusion.smoother``: error-state Kalman filter with gyro-bias states, forward + RTS.
 
+    The parameters of :func:`sightline.fusion.smoother.run_smoother` (its module docstring
+    describes the model). Noise is given as densities, independent of the sampling rate.
+    """
+
+    node_rate_hz: float = setting(
+        50.0,
+        "Hz",
+        "rate of the covariance and measurement updates; the gyroscope is integrated at the "
+        "full rate between them (0: every sample)",
+        **NONNEG,
+    )
     gyro_noise_rad_s_sqrt_hz: float = setting(
         0.002, "rad/s/sqrt(Hz)", "angle random walk of the gyroscope", **POS
     )
     gyro_bias_rw_rad_s2_sqrt_hz: float = setting(
         1.0e-5, "rad/s^2/sqrt(Hz)", "gyroscope-bias random walk", **NONNEG
     )
-    acc_noise_rad_sqrt_s: float = setting(
-        0.012,
-        "rad*sqrt(s)",
-        "gravity-direction noise density (time constant = this / gyro noise, s)",
-        **POS,
+    acc_lp_tau_s: float = setting(
+        3.0,
+        "s",
+        "gravity: time constant of the low-pass in the gyroscope's frame that averages linear "
+        "acceleration out (0: the accelerometer's own direction)",
+        **NONNEG,
     )
-    acc_gate_mps2: float = setting(
-        20.0,
-        "m/s^2",
-        "linear-acceleration gate: skip the accelerometer beyond this | |a| - g |",
-        **POS,
+    acc_lp_rebias_deg_s: float = setting(
+        1.0,
+        "deg/s",
+        "gravity: smooth again without the estimated gyroscope bias (and re-run) when its "
+        "mean exceeds this on an axis (an uncalibrated gyroscope); 0: never",
+        **NONNEG,
+    )
+    acc_noise_rad_sqrt_s: float = setting(
+        0.012, "rad*sqrt(s)", "gravity-direction noise density", **POS
     )
     acc_deviation_noise_rad_sqrt_s_per_mps2: float = setting(
         0.0,
         "rad*sqrt(s)/(m/s^2)",
-        "extra gravity-direction noise density per m/s^2 of | |a| - g |",
+        "extra gravity-direction noise density per m/s^2 of the moving RMS of |a| - g",
         **NONNEG,
+    )
+    acc_deviation_window_s: float = setting(1.0, "s", "window of the moving RMS of |a| - g", **POS)
+    acc_gate_mps2: float = setting(
+        20.0, "m/s^2", "skip the accelerometer where that moving RMS exceeds this", **POS
     )
     heading_noise_deg_sqrt_s: float = setting(
         2.4, "deg*sqrt(s)", "magnetometer-heading noise density", **POS
     )
+    mag_gate_window_s: float = setting(
+        1.0, "s", "averaging window of the magnetic-disturbance test", **POS
+    )
     mag_norm_gate_uT: float = setting(
-        4.0,
+        2.5,
         "uT",
-        "magnetic-disturbance gate: skip the magnetometer beyond this | |m| - median |m| |",
+        "disturbance gate on the window mean of |m| - the recording's most common |m|",
         **POS,
     )
     mag_dip_gate_deg: float = setting(
-        5.0, "deg", "... or beyond this dip-angle deviation from the median dip", **POS
-    )
-    mag_gate_window_s: float = setting(
-        1.0, "s", "second pass: averaging window of the disturbance test", **NONNEG
-    )
-    mag_norm_gate_mean_uT: float = setting(
-        1.5, "uT", "... gate on the window mean of |m| - median |m|", **POS
-    )
-    mag_dip_gate_mean_deg: float = setting(
-        2.0, "deg", "... gate on the window mean of the dip deviation", **POS
+        4.0,
+        "deg",
+        "... and on the window mean of the dip (against the smoothed gravity) - its most "
+        "common value",
+        **POS,
     )
     mag_gate_mad_factor: float = setting(
         5.0,
         "count",
-        "... gates widened to at least this many robust sigmas of the window means",
+        "... gates widened to this many robust sigmas of the window means (noisy sensors)",
         **NONNEG,
+    )
+    mag_gate_max_factor: float = setting(
+        2.0, "count", "... but never beyond this many times the gates", minimum=1
+    )
+    mag_soft_gate: bool = setting(
+        True, "bool", "inside the gates the heading noise grows with the deviations"
     )
     mag_lag: Literal["auto"] | float = setting(
         "auto",
@@ -123,17 +147,32 @@ class Smoother(Section):
         minimum=0,
         maximum=1,
     )
+    rest_detection: bool = setting(
+        True, "bool", "at rest the moving-mean gyroscope observes its bias"
+    )
+    rest_window_s: float = setting(1.0, "s", "rest: moving window", **POS)
+    rest_gyro_deg_s: float = setting(
+        2.0, "deg/s", "rest: RMS deviation of the gyroscope from its moving mean below this", **POS
+    )
+    rest_acc_mps2: float = setting(
+        0.5, "m/s^2", "rest: RMS deviation of the accelerometer from its moving mean below this",
+        **POS,
+    )  # fmt: skip
+    rest_max_rate_deg_s: float = setting(
+        2.0, "deg/s", "rest: every axis of the moving-mean gyroscope below this", **POS
+    )
+    rest_min_s: float = setting(1.5, "s", "rest: shortest span", **NONNEG)
+    rest_bias_noise_deg_s_sqrt_s: float = setting(
+        0.1, "deg/s*sqrt(s)", "rest: noise density of the bias observation", **POS
+    )
     nogyro_attitude_walk_rad_sqrt_s: float = setting(
         0.05, "rad/sqrt(s)", "no gyroscope: attitude random-walk density", **POS
     )
     init_window_s: float = setting(
-        0.5, "s", "initial attitude from the mean acc/mag of this first span", **POS
+        0.5, "s", "initial attitude from the mean gravity / field of this first span", **POS
     )
     sigma_init_attitude_deg: float = setting(10.0, "deg", "initial attitude std", **POS)
     sigma_init_bias_rad_s: float = setting(0.02, "rad/s", "initial gyro-bias std", **POS)
-    two_pass: bool = setting(
-        True, "bool", "second pass with the delay and disturbance mask found by the first"
-    )
     smooth: bool = setting(True, "bool", "run the RTS backward pass (false: forward filter only)")
 
 
