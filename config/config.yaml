@@ -139,8 +139,8 @@ pose:                             # per observer: GPS track joined with the orie
   default_gps_sigma_m: 2.5        # horizontal GPS sigma per axis for fixes without an accuracy, m
   accuracy_confidence: 0.68       # probability of a fix's accuracy circle (Android: 68 %), fraction
   vertical_sigma_factor: 1.5      # vertical GPS sigma / horizontal GPS sigma, dimensionless
-  default_sigma_azimuth_deg: 1.0  # pointing azimuth sigma where the fusion gives none, deg
-  default_sigma_elevation_deg: 1.0  # pointing elevation sigma where the fusion gives none, deg
+  default_sigma_azimuth_deg: 2.2  # pointing azimuth sigma where the fusion gives none (vqf_offline, vqf), deg: hand-held, the median over the 13 phone training trials with aiming samples of the per-sample back-camera azimuth error about the trial mean (vqf_offline; reports/benchmarks/phone.csv aim_azimuth_std_deg; the smoother: 1.6)
+  default_sigma_elevation_deg: 1.7  # pointing elevation sigma where the fusion gives none, deg: the median back-camera elevation RMS error of vqf_offline on the same trials (aim_elevation_rmse_deg)
 
 pairing:                          # per session: which epochs of the observers belong together
   tolerance_s: 0.1                # largest gap between matched epochs (session.yaml pairing_tolerance_s overrides), s
@@ -156,7 +156,8 @@ metrics:                          # per session and summary: error statistics an
   ellipse_confidence: 0.95        # probability inside the error ellipses drawn in the figures, fraction
   uncertainty:                    # errors that do not average out over a session: the 95 % ellipse of the mean estimate (docs/field_tests.md)
     gps_bias_sigma_m: 2.9         # slow GPS offset of each observer per horizontal axis, not divided by the fixes (report Figs. 6-2/6-3: mean offset 3.6 m = sigma sqrt(pi/2)), m
-    heading_bias_sigma_deg: 1.5   # heading error of each observer left after magnetometer calibration (0.5 uT residual offset on a 20 uT horizontal field), deg
+    heading_bias_sigma_deg: 1.42  # heading bias of a hand-held phone left after magnetometer calibration, deg: fitted (with k below) on the 13 phone training trials with aiming samples, mean back-camera azimuth error per trial, widened for 13 trials (scripts/fit_heading_prior.py); leave-one-trial-out its 95 % interval holds 12 of 13 trials (docs/fusion.md "The heading prior"); was 1.5 (0.5 uT residual on a 20 uT horizontal field)
+    heading_bias_per_disturbance: 0.070  # growth of that prior with the magnetic disturbance the fusion saw, sqrt(sigma^2 + (this s)^2), s the heading-error scale of the field norm and dip against the WMM (sightline.fusion.disturbance; about 1-4 deg outdoors, 6-11 in the benchmark room, 80-125 near its magnets); fitted with the line above, deg/deg
     heading_bias_uncalibrated_sigma_deg: 20.0  # the same without a magnetometer calibration session (hard iron of tens of uT), deg
     max_batches: 20               # batches of epochs the scatter of the mean (batch means) starts from; halved while the batch means are serially correlated, count
     min_batches: 5                # fewest batches the halving stops at (k = 4 would need the 2-D quantile 57 instead of 6.0), count
@@ -227,7 +228,7 @@ calibration:                      # calibrate stage (report Section 4.1): per ob
     still_acc_std_mps2: 0.1       # still: moving std of |a| below this, m/s^2
 
 fusion:                           # fuse stage: orientation per sample (quaternion device->ENU, true north) and pointing angles
-  method: smoother                # report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS) | vqf_offline | vqf (VQF offline / real-time; no covariance: pointing sigmas from pose.default_sigma_*); default: the BROAD winner
+  method: smoother                # report_ekf (report Section 4.1, Eq. 4-2..4-22) | smoother (error-state KF + RTS) | vqf_offline | vqf (VQF offline / real-time; no covariance: pointing sigmas from pose.default_sigma_*); default: the best under leave-one-trial-out on both benchmarks
   default_pointing_axis: [0.0, 0.0, -1.0]  # device-frame pointing axis when session.yaml gives none (back camera), unit vector
   declination_fallback_deg: null  # declination when session.yaml has none and WMM cannot be used (no GPS or no date), deg east; null = error
   report_ekf:                     # the report's EKF
@@ -238,6 +239,10 @@ fusion:                           # fuse stage: orientation per sample (quaterni
     nogyro_attitude_walk_rad_sqrt_s: 0.05  # no gyroscope: attitude random-walk density, rad/sqrt(s)
     eps_reg: 1.0e-12              # regularisation added to P^- + R before solving (it is singular along q), -
   smoother:                       # error-state Kalman filter with gyro-bias states, forward + RTS backward (docs/fusion.md)
+    # How these values were chosen: by hand while the method was developed on the 28 training trials of both
+    # benchmarks (12 BROAD, 16 phones); a seeded random search of 160 other settings of the 13 noise, gate and rest
+    # keys (scripts/tune_fusion.py, reports/benchmarks/tuning/) found none better. Leave-one-trial-out over the 28:
+    # phones 3.89 deg mean total RMSE (VQF offline 5.19), BROAD 1.47 (VQF offline 1.61): docs/fusion.md "Tuning".
     node_rate_hz: 50.0                     # rate of the covariance and measurement updates; the gyroscope is integrated at the full rate between them (0: every sample), Hz
     gyro_noise_rad_s_sqrt_hz: 0.002        # angle random walk of the gyroscope, rad/s/sqrt(Hz)
     gyro_bias_rw_rad_s2_sqrt_hz: 1.0e-5    # gyroscope-bias random walk, rad/s^2/sqrt(Hz)

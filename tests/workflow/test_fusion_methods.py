@@ -56,6 +56,8 @@ def test_vqf_methods_run_through_a_field_session(tmp_path):
         sess = f"{BUNDLED}_{method}"
         info = json.loads((work / "intermediate" / sess / "A" / "fusion.json").read_text())
         assert info["method"] == method
+        # the field against the World Magnetic Model, for the heading prior (outdoors: small)
+        assert 0.0 <= info["magnetic_disturbance"]["disturbance_deg"] < 10.0
         pose = pl.read_parquet(work / "intermediate" / sess / "A" / "pose.parquet")
         assert (pose["sigma_azimuth_deg"] == default_az).all()
         row = summary.filter(pl.col("session") == sess).row(0, named=True)

@@ -52,6 +52,7 @@ rule phone_benchmark:
         benchmarks=config["benchmarks"],
         fusion=config["fusion"],
         calibration=config["calibration"],
+        uncertainty=config["metrics"]["uncertainty"],
         code=code_of("sightline.adapters.benchmarks:run_phone"),
     run:
         run_stage(rule, input, output, params, wildcards, log)

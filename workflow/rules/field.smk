@@ -99,6 +99,9 @@ rule field_metrics:
         gps=lambda w: field_session.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
+        fusion=lambda w: field_session.observer_files(
+            INTER, SESSIONS[w.session], "fusion.json"
+        ),
         paper_values=PAPER_VALUES,
     output:
         **with_record(

@@ -747,12 +747,14 @@ properties:
         type: number
         exclusiveMinimum: 0
       default_sigma_azimuth_deg:
-        description: pointing azimuth sigma where the fusion gives none (deg)
+        description: pointing azimuth sigma where the fusion gives none (vqf methods; hand-held, measured
+          on the phone benchmark) (deg)
         type: number
         exclusiveMinimum: 0
         maximum: 180
       default_sigma_elevation_deg:
-        description: pointing elevation sigma where the fusion gives none (deg)
+        description: pointing elevation sigma where the fusion gives none (measured on the phone benchmark)
+          (deg)
         type: number
         exclusiveMinimum: 0
         maximum: 90
@@ -823,6 +825,7 @@ properties:
         required:
         - gps_bias_sigma_m
         - heading_bias_sigma_deg
+        - heading_bias_per_disturbance
         - heading_bias_uncalibrated_sigma_deg
         - max_batches
         - min_batches
@@ -834,11 +837,17 @@ properties:
             type: number
             exclusiveMinimum: 0
           heading_bias_sigma_deg:
-            description: heading error of each observer left after magnetometer calibration (0.5 uT residual
-              offset on a 20 uT horizontal field) (deg)
+            description: heading bias of a hand-held phone left after magnetometer calibration (fitted
+              on the phone training trials, scripts/fit_heading_prior.py) (deg)
             type: number
             exclusiveMinimum: 0
             maximum: 90
+          heading_bias_per_disturbance:
+            description: 'growth of that prior with the recording''s magnetic disturbance: sqrt(sigma^2
+              + (this s)^2), s the heading-error scale of the field''s norm and dip against the model
+              (deg/deg)'
+            type: number
+            minimum: 0
           heading_bias_uncalibrated_sigma_deg:
             description: the same without a magnetometer calibration session (hard iron of tens of uT)
               (deg)

@@ -26,8 +26,8 @@ ANDROID = "Thibaud_Nexus5_NoDist_AR"
 IOS = "Thibaud_iPhone5_NoDist_Phoning"
 #: Bounds (docs/fusion.md, "Smartphone benchmark"): total RMSE and, for the aiming trial, the
 #: back-camera azimuth RMSE of the default method on these two trials, degrees.
-TOTAL_BOUND_DEG = 5.0
-AIM_AZIMUTH_BOUND_DEG = 4.0
+TOTAL_BOUND_DEG = 4.0
+AIM_AZIMUTH_BOUND_DEG = 3.5
 
 
 @pytest.fixture(scope="module")
@@ -125,6 +125,7 @@ def test_trial_scored_end_to_end(root, config, name):
         True,
         (0.0, 0.0, -1.0),
         60.0,
+        config["metrics"]["uncertainty"],
     )
     by = {r["method"]: r for r in rows}
     default = by[config["fusion"]["method"]]
@@ -135,6 +136,14 @@ def test_trial_scored_end_to_end(root, config, name):
         assert default["aim_azimuth_rmse_deg"] < AIM_AZIMUTH_BOUND_DEG
     own = by[phone.OWN]
     assert np.isnan(own["samples_per_s"]) and own["total_rmse_deg"] < 30.0
+    # the benchmark room's field is weaker and steeper than the model's: a disturbance of a
+    # few degrees, and the heading prior grown with it, within its 95 % interval here
+    assert 3.0 < default["magnetic_disturbance_deg"] < 20.0
+    prior = default["heading_prior_deg"]
+    assert prior > config["metrics"]["uncertainty"]["heading_bias_sigma_deg"]
+    if name == ANDROID:
+        assert abs(default["aim_azimuth_mean_deg"]) < 1.96 * prior
+    assert 0.0 <= default["heading_coverage_2sigma"] <= 1.0
 
 
 def test_truth_at_drops_lost_and_bad_frames():
@@ -178,7 +187,10 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     }
     out = report_outputs(tmp_path, "phone")
     params = SimpleNamespace(
-        benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"]
+        benchmarks=bench,
+        fusion=config["fusion"],
+        calibration=config["calibration"],
+        uncertainty=config["metrics"]["uncertainty"],
     )
     adapter.run_phone(
         SimpleNamespace(trials=[]), out, params, SimpleNamespace(), [str(tmp_path / "p.log")]

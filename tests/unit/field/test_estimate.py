@@ -123,6 +123,21 @@ def test_heading_prior_depends_on_calibration():
     assert est.heading_sigmas_deg(["A"], None, cfg) == [cfg.heading_bias_uncalibrated_sigma_deg]
 
 
+def test_heading_prior_grows_with_the_magnetic_disturbance():
+    cfg = EstimateUncertainty()
+    base = cfg.heading_bias_sigma_deg
+    assert est.heading_prior_deg(None, cfg) == base == est.heading_prior_deg(float("nan"), cfg)
+    near_iron = est.heading_prior_deg(60.0, cfg)
+    assert near_iron == pytest.approx(np.hypot(base, cfg.heading_bias_per_disturbance * 60.0))
+    assert near_iron > est.heading_prior_deg(5.0, cfg) > base
+    # without a magnetometer calibration the hard-iron prior stands as it is
+    assert est.heading_prior_deg(60.0, cfg, calibrated=False) == (
+        cfg.heading_bias_uncalibrated_sigma_deg
+    )
+    sig = est.heading_sigmas_deg(["A", "B"], {"magnetometer": "sweep"}, cfg, {"A": 60.0})
+    assert sig == [near_iron, base]
+
+
 def test_ellipse_covers_simulated_biases_95_percent():
     """Monte Carlo of the model itself: constant GPS and heading biases drawn from the priors
     plus correlated epoch noise; the truth is inside the 95 % ellipse ~95 % of the time."""

@@ -42,9 +42,28 @@ COLUMNS = [
     "samples_per_s",
 ]
 #: Columns of phone.csv.
-PHONE_COLUMNS = ["trial", "device", "motion", "disturbed", *COLUMNS[1:]]
+PHONE_COLUMNS = [
+    "trial",
+    "device",
+    "motion",
+    "disturbed",
+    *COLUMNS[1:-1],
+    "heading_coverage_2sigma",
+    "magnetic_disturbance_deg",
+    "heading_prior_deg",
+    COLUMNS[-1],
+]
+
+#: The columns of phone.csv that broad.csv does not have (averaged in the mean rows too).
+PHONE_EXTRA = ("heading_coverage_2sigma", "magnetic_disturbance_deg", "heading_prior_deg")
 #: Decimals of the HTML tables.
-DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {"samples_per_s": 0, "aim_fraction": 2}
+DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {
+    "samples_per_s": 0,
+    "aim_fraction": 2,
+    "heading_coverage_2sigma": 2,
+    "magnetic_disturbance_deg": 2,
+    "heading_prior_deg": 2,
+}
 
 
 def run(input, output, params, wildcards, log) -> None:
@@ -155,6 +174,7 @@ def run_phone(input, output, params, wildcards, log) -> None:
                 bool(bench["peers"].get("phone_own", True)),
                 axis,
                 bench["aim_max_elevation_deg"],
+                param(params, "uncertainty", None),
             ):
                 rows.append(row)
                 logger.info(
@@ -234,7 +254,7 @@ def phone_table(rows) -> pl.DataFrame:
     means = []
     for motion in [*motions, "all"]:
         sel = [r for r in rows if motion == "all" or r["motion"] == motion]
-        for m in mean_rows(sel):
+        for m in mean_rows(sel, columns=[*MEAN_COLUMNS, *PHONE_EXTRA]):
             means.append({**m, "device": "", "motion": motion, "disturbed": None})
     frame = pl.DataFrame(rows + means, infer_schema_length=None)
     return frame.select(PHONE_COLUMNS)

@@ -29,6 +29,39 @@ def _circular_mean_deg(a: np.ndarray) -> float:
     return float(np.degrees(np.arctan2(np.mean(np.sin(r)), np.mean(np.cos(r)))) % 360.0)
 
 
+def magnetic_disturbance(
+    t: np.ndarray,
+    q: np.ndarray,
+    mag: np.ndarray,
+    position: tuple[float, float, float] | None,
+    date: str | None,
+) -> dict:
+    """The field's norm and dip against the World Magnetic Model at the observer's mean GPS
+    position on the session date (:func:`sightline.fusion.disturbance.field_disturbance`);
+    ``disturbance_deg`` None, with a note, when the model cannot be evaluated."""
+    from sightline.fusion.disturbance import field_disturbance
+    from sightline.magnetic import earth_field
+
+    if position is None or date is None or not np.isfinite(mag).any():
+        missing = "no GPS fix" if position is None else ("no 'date'" if date is None else "")
+        return {
+            "disturbance_deg": None,
+            "note": f"not measured: {missing or 'no magnetometer'} (heading prior not grown)",
+        }
+    lat, lon, alt = position
+    try:
+        model = earth_field(lat, lon, alt if np.isfinite(alt) else 0.0, date)
+    except ValueError as exc:
+        return {"disturbance_deg": None, "note": f"not measured: date {date!r}: {exc}"}
+    out = field_disturbance(t, q, mag, model.intensity_uT, model.inclination_deg)
+    value = out["disturbance_deg"]
+    return {
+        **out,
+        "disturbance_deg": float(value) if np.isfinite(value) else None,
+        "model": f"World Magnetic Model at {lat:.5f}, {lon:.5f} on {date}",
+    }
+
+
 def run(input, output, params, wildcards, log) -> None:
     """Rule ``fuse``."""
     with stage_log(log, "fuse") as logger:
@@ -65,6 +98,7 @@ def run(input, output, params, wildcards, log) -> None:
             t, gyr if has_gyro else None, acc, mag, fusion, decl, tuple(still) if still else None
         )
         elapsed = time.perf_counter() - t0
+        disturbance = magnetic_disturbance(t, res.q, mag, pos, param(params, "date"))
         cols = orientation_columns(t, res.q, res.cov, axis)
         frame = pl.DataFrame(
             {
@@ -101,6 +135,7 @@ def run(input, output, params, wildcards, log) -> None:
                 "acc_used_fraction": float(np.mean(res.acc_used)),
                 "mag_used_fraction": float(np.mean(res.mag_used)),
             },
+            "magnetic_disturbance": disturbance,
             "method_info": res.info,
         }
         write_json(info, output.info, "fuse", prov, inputs)

@@ -27,6 +27,7 @@ F64 = NDArray[np.float64]
 POINTING_COLUMNS = (
     "aim_azimuth_rmse_deg",
     "aim_azimuth_mean_deg",
+    "aim_azimuth_std_deg",
     "aim_elevation_rmse_deg",
     "aim_fraction",
 )
@@ -88,8 +89,9 @@ def pointing_errors(
     axis: Sequence[float] = (0.0, 0.0, -1.0),
     max_elevation_deg: float = 60.0,
 ) -> dict[str, float]:
-    """Aiming errors of a device axis: azimuth RMS and mean (signed, est - true) and
-    elevation RMS, degrees, over the ``scored`` samples with finite values whose true axis
+    """Aiming errors of a device axis: azimuth RMS, mean (signed, est - true: the trial's
+    heading bias) and standard deviation about that mean (the noise), and elevation RMS,
+    degrees, over the ``scored`` samples with finite values whose true axis
     lies within ``max_elevation_deg`` of horizontal; ``aim_fraction`` is the share of the
     scored samples that qualify (NaN errors when none does)."""
     q_true = np.asarray(q_true, float)
@@ -112,6 +114,7 @@ def pointing_errors(
     return {
         "aim_azimuth_rmse_deg": float(np.sqrt(np.mean(d_az**2))),
         "aim_azimuth_mean_deg": mean_az,
+        "aim_azimuth_std_deg": float(np.std(wrap_deg(d_az - mean_az))),
         "aim_elevation_rmse_deg": float(np.sqrt(np.mean(d_el**2))),
         **out,
     }
@@ -150,3 +153,21 @@ def truth_at(
     if ok.any():
         out[ok] = slerp(q_true[i[ok]], q_true[i[ok] + 1], pos[ok] - i[ok])
     return out
+
+
+def heading_coverage(q_est: F64, q_true: F64, cov: F64, k: float = 2.0) -> float:
+    """Share of the scored samples (finite truth and covariance) whose heading error
+    ``2 atan(e_z / e_w)`` (signed, ``e = q_est * conj(q_true)``) lies within ``k`` times the
+    fusion's own heading sigma ``sqrt(cov[2, 2])`` (the up component of the ENU attitude
+    error); NaN for a method without a covariance. About 0.95 when the covariance is honest."""
+    q_true = np.asarray(q_true, float)
+    cov = np.asarray(cov, float)
+    e = multiply(np.asarray(q_est, float), q_true * np.array([1.0, -1.0, -1.0, -1.0]))
+    var = cov[:, 2, 2]
+    ok = np.isfinite(e).all(axis=1) & np.isfinite(var) & (var > 0)
+    if not ok.any():
+        return float("nan")
+    ew, ez = e[ok, 0], e[ok, 3]
+    with np.errstate(divide="ignore"):
+        heading = 2.0 * np.arctan(ez / ew)
+    return float(np.mean(np.abs(heading) <= k * np.sqrt(var[ok])))

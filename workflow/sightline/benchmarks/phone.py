@@ -377,6 +377,32 @@ def score(
 OWN = "phone_own"
 
 
+#: The heading-prior columns of phone.csv.
+PRIOR_COLUMNS = ("magnetic_disturbance_deg", "heading_prior_deg")
+
+
+def prior_columns(
+    p: Prepared, q: F64, uncertainty: Mapping[str, Any] | None, site: Mapping[str, Any] = SITE
+) -> dict[str, float]:
+    """The recording's magnetic disturbance against the WMM at the site and day
+    (:func:`sightline.fusion.disturbance.field_disturbance` of the calibrated field under
+    ``q``) and the heading prior the project gives it
+    (:func:`sightline.field.estimate.heading_prior_deg`, config ``metrics.uncertainty``)."""
+    from sightline.field.estimate import heading_prior_deg
+    from sightline.fusion.disturbance import field_disturbance
+    from sightline.magnetic import earth_field
+    from sightline.settings.field import EstimateUncertainty
+
+    model = earth_field(site["lat_deg"], site["lon_deg"], site["alt_m"], site["date"])
+    d = field_disturbance(p.x["t_s"], q, p.x["mag"], model.intensity_uT, model.inclination_deg)
+    s = d["disturbance_deg"]
+    prior = math.nan
+    if uncertainty is not None:
+        cfg = EstimateUncertainty.from_mapping(dict(uncertainty), "metrics.uncertainty")
+        prior = heading_prior_deg(s, cfg)
+    return {"magnetic_disturbance_deg": s, "heading_prior_deg": prior}
+
+
 def run_methods(
     p: Prepared,
     methods: tuple[str, ...] | list[str],
@@ -385,11 +411,16 @@ def run_methods(
     own: bool,
     axis: tuple[float, float, float],
     max_elevation_deg: float,
+    uncertainty: Mapping[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Score our methods (through :func:`sightline.fusion.fuse`), the peers (at their
     defaults, on the same calibrated input, turned to true north) and the phone's own
-    orientation on one prepared trial; one row per method with the fusion info of ours."""
+    orientation on one prepared trial; one row per method, with the recording's magnetic
+    disturbance and heading prior under that method's orientation (:func:`prior_columns`;
+    NaN for the phone's own) and, for methods with a covariance, the share of samples whose
+    heading error is within twice its sigma (``heading_coverage_2sigma``)."""
     from sightline.benchmarks.broad import PEERS, fuse_timed
+    from sightline.benchmarks.metrics import heading_coverage
     from sightline.fusion.vqf import turn_to_true_north
 
     x = p.x
@@ -404,13 +435,43 @@ def run_methods(
     for method in methods:
         res, sec = fuse_timed(x, method, fusion, p.declination_deg)
         err = score(res.q, p.q_truth, axis, max_elevation_deg)
-        rows.append({**base, "method": method, **err, "samples_per_s": n / sec})
+        cover = heading_coverage(res.q, p.q_truth, res.cov)
+        prior = prior_columns(p, res.q, uncertainty)
+        rows.append(
+            {
+                **base,
+                "method": method,
+                **err,
+                **prior,
+                "heading_coverage_2sigma": cover,
+                "samples_per_s": n / sec,
+            }
+        )
     for peer in peers:
         q, sec = PEERS[peer][1](x["t_s"], x["gyr"], x["acc"], x["mag"])
         q = turn_to_true_north(q, p.declination_deg)
         err = score(q, p.q_truth, axis, max_elevation_deg)
-        rows.append({**base, "method": peer, **err, "samples_per_s": n / sec})
+        prior = prior_columns(p, q, uncertainty)
+        rows.append(
+            {
+                **base,
+                "method": peer,
+                **err,
+                **prior,
+                "heading_coverage_2sigma": math.nan,
+                "samples_per_s": n / sec,
+            }
+        )
     if own:
         err = score(p.own_q, p.own_truth, axis, max_elevation_deg)
-        rows.append({**base, "method": OWN, **err, "samples_per_s": math.nan})
+        rows.append(
+            {
+                **base,
+                "method": OWN,
+                **err,
+                **dict.fromkeys(PRIOR_COLUMNS, math.nan),
+                "heading_coverage_2sigma": math.nan,
+                "samples_per_s": math.nan,
+            }
+        )
     return rows

@@ -16,7 +16,8 @@ sums the errors that do *not* average out over a session:
   offset of a phone's fix from the truth stays for minutes: it is not divided by the number of
   fixes), or ``surveyed_sigma_m`` for tape-measure positions;
 * each observer's heading error left after calibration, a prior of ``heading_bias_sigma_deg``
-  (``heading_bias_uncalibrated_sigma_deg`` without a magnetometer calibration session).
+  grown with the magnetic disturbance its fusion saw (:func:`heading_prior_deg`;
+  ``heading_bias_uncalibrated_sigma_deg`` without a magnetometer calibration session).
 
 The biases reach the estimate through the Jacobian of the mean solution with respect to a
 constant offset of each observer's east / north position and azimuth, by central differences
@@ -340,14 +341,35 @@ def mean_ellipse(
     }
 
 
+def heading_prior_deg(
+    disturbance_deg: float | None, cfg: EstimateUncertainty, calibrated: bool = True
+) -> float:
+    """The heading-bias prior (deg) of one recording: ``heading_bias_sigma_deg`` grown with
+    the magnetic disturbance the fusion saw, ``sqrt(sigma0^2 + (k s)^2)`` with ``s`` the
+    heading-error scale of the field's norm and dip against the model
+    (:func:`sightline.fusion.disturbance.field_disturbance`) and ``k`` =
+    ``heading_bias_per_disturbance``; without a magnetometer calibration
+    ``heading_bias_uncalibrated_sigma_deg`` (which already allows for hard iron)."""
+    if not calibrated:
+        return float(cfg.heading_bias_uncalibrated_sigma_deg)
+    s = float("nan") if disturbance_deg is None else float(disturbance_deg)
+    grow = cfg.heading_bias_per_disturbance * s if np.isfinite(s) else 0.0
+    return float(np.hypot(cfg.heading_bias_sigma_deg, grow))
+
+
 def heading_sigmas_deg(
-    observers: Sequence[str], calibration: Mapping[str, Any] | None, cfg: EstimateUncertainty
+    observers: Sequence[str],
+    calibration: Mapping[str, Any] | None,
+    cfg: EstimateUncertainty,
+    disturbance_deg: Mapping[str, float | None] | None = None,
 ) -> list[float]:
-    """The heading-bias prior of each observer: calibrated when the session names a
-    magnetometer calibration session (session.yaml ``calibration.magnetometer``)."""
+    """The heading-bias prior of each observer (:func:`heading_prior_deg`): calibrated when
+    the session names a magnetometer calibration session (session.yaml
+    ``calibration.magnetometer``), grown with each observer's magnetic disturbance
+    (``disturbance_deg``, from its ``fusion.json``; none: not grown)."""
     calibrated = bool((calibration or {}).get("magnetometer"))
-    sigma = cfg.heading_bias_sigma_deg if calibrated else cfg.heading_bias_uncalibrated_sigma_deg
-    return [float(sigma)] * len(observers)
+    found = disturbance_deg or {}
+    return [heading_prior_deg(found.get(o), cfg, calibrated) for o in observers]
 
 
 def mean_covariance(
@@ -465,7 +487,8 @@ def group_estimate(
     poses : mapping observer -> polars.DataFrame
         ``pose.parquet`` of each observer.
     sess : mapping
-        ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``).
+        ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``) and
+        ``magnetic_disturbance_deg`` ({observer: deg}, from ``fusion.json``; optional).
     cfg : EstimateUncertainty
         The bias priors and the batch rule (``metrics.uncertainty``).
     surveyed_sigma_m : float
@@ -495,7 +518,9 @@ def group_estimate(
         included,
         en,
         [pos_sigma] * len(observers),
-        heading_sigmas_deg(observers, sess.get("calibration"), cfg),
+        heading_sigmas_deg(
+            observers, sess.get("calibration"), cfg, sess.get("magnetic_disturbance_deg")
+        ),
         cfg,
     )
     return estimate_columns(parts, mean_geo, method == "2d")

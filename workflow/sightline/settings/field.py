@@ -45,16 +45,17 @@ class Pose(Section):
         1.5, "-", "vertical GPS sigma / horizontal GPS sigma", **POS
     )
     default_sigma_azimuth_deg: float = setting(
-        1.0,
+        2.2,
         "deg",
-        "pointing azimuth sigma where the fusion gives none",
+        "pointing azimuth sigma where the fusion gives none (vqf methods; hand-held, measured "
+        "on the phone benchmark)",
         exclusiveMinimum=0,
         maximum=180,
     )
     default_sigma_elevation_deg: float = setting(
-        1.0,
+        1.7,
         "deg",
-        "pointing elevation sigma where the fusion gives none",
+        "pointing elevation sigma where the fusion gives none (measured on the phone benchmark)",
         exclusiveMinimum=0,
         maximum=90,
     )
@@ -119,12 +120,19 @@ class EstimateUncertainty(Section):
         **POS,
     )
     heading_bias_sigma_deg: float = setting(
-        1.5,
+        1.42,
         "deg",
-        "heading error of each observer left after magnetometer calibration (0.5 uT residual "
-        "offset on a 20 uT horizontal field)",
+        "heading bias of a hand-held phone left after magnetometer calibration (fitted on the "
+        "phone training trials, scripts/fit_heading_prior.py)",
         exclusiveMinimum=0,
         maximum=90,
+    )
+    heading_bias_per_disturbance: float = setting(
+        0.070,
+        "deg/deg",
+        "growth of that prior with the recording's magnetic disturbance: sqrt(sigma^2 + (this "
+        "s)^2), s the heading-error scale of the field's norm and dip against the model",
+        minimum=0,
     )
     heading_bias_uncalibrated_sigma_deg: float = setting(
         20.0,

@@ -49,6 +49,16 @@ def _write_page(path: str, page: pages.Page, image: str) -> None:
     write_html_page(path, page.title, page.tables, page.notes, [relpath(image, path)])
 
 
+def disturbance_by_observer(observers: Sequence[str], files: Sequence[str]) -> dict:
+    """``{observer: magnetic disturbance (deg) or None}`` from each observer's ``fusion.json``
+    (:func:`sightline.adapters.fusion.magnetic_disturbance`); none without the files."""
+    out: dict[str, float | None] = {}
+    for o, f in zip(observers, files, strict=False):
+        record = json.loads(Path(f).read_text()).get("magnetic_disturbance") or {}
+        out[o] = record.get("disturbance_deg")
+    return out
+
+
 def run_metrics(input, output, params, wildcards, log) -> None:
     """Rule ``field_metrics``: intersections -> metrics / observers / comparison tables, figure.
 
@@ -62,6 +72,9 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         isect = Intersection.from_mapping(param(params, "intersection", {}), "intersection")
         sess = dict(param(params, "session"))
         observers = list(sess["observers"])
+        sess["magnetic_disturbance_deg"] = disturbance_by_observer(
+            observers, param(input, "fusion", [])
+        )
         poses = read_by_observer(observers, param(input, "poses"))
         gps = read_by_observer(observers, param(input, "gps"))
         sols = pl.read_parquet(param(input, "intersections"))
@@ -90,6 +103,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
             param(input, "pairs"),
             *param(input, "poses"),
             *param(input, "gps"),
+            *param(input, "fusion", []),
         ]
         note = _provenance_note("field_metrics", {**cfg.to_dict(), **sess}, inputs)
         page = pages.metrics_page(
