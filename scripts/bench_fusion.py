@@ -7,8 +7,8 @@ warm-up that loads or compiles the numba kernels), for:
 * ``report_ekf``: the whole call (kernel + covariance mapping);
 * ``smoother preparation``: the measurements of a recording (smoothed gravity, rest,
   references, disturbance mask, delay; :func:`sightline.fusion.smoother.prepare_measurements`);
-* ``smoother forward`` / ``smoother backward`` / ``smoother fill``: the compiled loops of one
-  pass (forward filter at the nodes, RTS at the nodes, every sample from the nodes), and
+* ``smoother forward`` / ``smoother RTS + fill``: the compiled loops of one pass (the forward
+  filter at the nodes; the RTS pass at the nodes and every sample from them), and
   ``smoother pass`` their sum;
 * ``smoother``: the whole call as the pipeline runs it (preparation, one pass, a second when
   an attached-magnet span is re-admitted);
@@ -44,15 +44,12 @@ from sightline.benchmarks.broad import (  # noqa: E402
 )
 from sightline.fusion.report_ekf import EkfNoise, ekf_kernel, run_report_ekf  # noqa: E402
 from sightline.fusion.smoother import (  # noqa: E402
-    _PACK,
     SmootherParams,
-    backward_kernel,
-    fill_kernel,
-    forward_kernel,
+    forward_pass,
     initial_attitude,
-    node_indices,
     prepare_measurements,
     run_smoother,
+    smooth_pass,
 )
 
 REPO = Path(__file__).resolve().parents[1]
@@ -81,16 +78,18 @@ def main() -> int:
     ap.add_argument("--phone-trial", help="a trial of the smartphone benchmark instead")
     ap.add_argument("--phone-dir", type=Path, default=REPO.parent / "shared/data/phone_attitude")
     ap.add_argument("--repeats", type=int, default=3, help="timed runs per method (best is kept)")
-    args = ap.parse_args()
+    args_ = ap.parse_args()
     calibration = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["calibration"]
-    if args.phone_trial:
+    if args_.phone_trial:
         from sightline.benchmarks import phone
 
-        spec = next(s for s in phone.available_trials(args.phone_dir) if s.name == args.phone_trial)
-        x = phone.prepare_trial(args.phone_dir, spec, calibration).x
+        spec = next(
+            s for s in phone.available_trials(args_.phone_dir) if s.name == args_.phone_trial
+        )
+        x = phone.prepare_trial(args_.phone_dir, spec, calibration).x
         name = spec.name
     else:
-        tr = load_trial(args.trial)
+        tr = load_trial(args_.trial)
         x = prepare_input(tr, calibration)
         name = tr.name
     t, g, a, m = x["t_s"], x["gyr"], x["acc"], x["mag"]
@@ -109,94 +108,30 @@ def main() -> int:
     rates["report_ekf core"] = best_rate(
         lambda: ekf_kernel(t, g, a, m, True, 0.0, va, vm, vg, 0.0025, 1e-12, q, cov3, used),
         n,
-        args.repeats,
+        args_.repeats,
     )
-    rates["report_ekf"] = best_rate(lambda: run_report_ekf(t, g, a, m, noise), n, args.repeats)
+    rates["report_ekf"] = best_rate(lambda: run_report_ekf(t, g, a, m, noise), n, args_.repeats)
 
-    # smoother: the compiled loops of one pass on its prepared measurements
+    # smoother: the preparation, the forward loop and the RTS + fill loops of one pass
     sp = SmootherParams()
-    prep = prepare_measurements(t, g, a, m, sp, 0.0)
-    meas, nodes = prep["meas"], node_indices(t, sp.node_rate_hz)
-    k = len(nodes)
+    meas = prepare_measurements(t, g, a, m, sp, 0.0)["meas"]
     q0 = initial_attitude(t, meas.up, meas.mag, sp.init_window_s, 0.0)
-    p0 = np.diag([0.03] * 3 + [4e-4] * 3)
-    bufs = {
-        "q_plus": np.empty((k, 4)),
-        "b_plus": np.empty((k, 3)),
-        "q_minus": np.empty((k, 4)),
-        "pp_plus": np.empty((k, 21)),
-        "pp_minus": np.empty((k, 21)),
-        "s_mat": np.empty((k, 9)),
-        "flags": np.zeros(k, np.int8),
-    }
-
-    def forward() -> None:
-        forward_kernel(
-            t,
-            g,
-            nodes,
-            meas.up,
-            meas.acc_var,
-            meas.mag,
-            meas.mag_var,
-            meas.rest,
-            meas.gyr_rest,
-            np.radians(sp.rest_bias_noise_deg_s_sqrt_s) ** 2,
-            True,
-            0.0,
-            q0,
-            np.zeros(3),
-            p0,
-            sp.gyro_noise_rad_s_sqrt_hz**2,
-            sp.gyro_bias_rw_rad_s2_sqrt_hz**2,
-            True,
-            bufs["q_plus"],
-            bufs["b_plus"],
-            bufs["q_minus"],
-            bufs["pp_plus"],
-            bufs["pp_minus"],
-            bufs["s_mat"],
-            _PACK,
-            bufs["flags"],
-        )
-
-    out_q, out_b, out_c = np.empty((k, 4)), np.empty((k, 3)), np.empty((k, 3, 3))
-
-    def backward() -> None:
-        backward_kernel(
-            True,
-            bufs["q_plus"],
-            bufs["b_plus"],
-            bufs["q_minus"],
-            bufs["pp_plus"],
-            bufs["pp_minus"],
-            bufs["s_mat"],
-            _PACK,
-            out_q,
-            out_b,
-            out_c,
-        )
-
-    full_q, full_b, full_c = np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3, 3))
-
-    def fill() -> None:
-        fill_kernel(t, g, nodes, True, True, out_q, out_b, out_c, full_q, full_b, full_c)
-
+    args = (True, 0.0, q0, np.zeros(3), np.diag([0.03] * 3 + [4e-4] * 3), sp)
+    fw = forward_pass(t, g, meas, *args)
     rates["smoother preparation"] = best_rate(
-        lambda: prepare_measurements(t, g, a, m, sp, 0.0), n, args.repeats
+        lambda: prepare_measurements(t, g, a, m, sp, 0.0), n, args_.repeats
     )
-    rates["smoother forward"] = best_rate(forward, n, args.repeats)
-    rates["smoother backward"] = best_rate(backward, n, args.repeats)
-    rates["smoother fill"] = best_rate(fill, n, args.repeats)
-    parts = [rates[f"smoother {p}"] for p in ("forward", "backward", "fill")]
+    rates["smoother forward"] = best_rate(lambda: forward_pass(t, g, meas, *args), n, args_.repeats)
+    rates["smoother RTS + fill"] = best_rate(lambda: smooth_pass(t, g, fw, True), n, args_.repeats)
+    parts = [rates[f"smoother {p}"] for p in ("forward", "RTS + fill")]
     rates["smoother pass"] = tuple(1.0 / sum(1.0 / r[i] for r in parts) for i in (0, 1))
-    rates["smoother"] = best_rate(lambda: run_smoother(t, g, a, m, sp), n, args.repeats)
+    rates["smoother"] = best_rate(lambda: run_smoother(t, g, a, m, sp), n, args_.repeats)
 
     for peer in available_peers({p: True for p in PEERS}):
         fn = PEERS[peer][1]
-        rates[peer] = best_rate(lambda fn=fn: fn(t, g, a, m), n, args.repeats)
+        rates[peer] = best_rate(lambda fn=fn: fn(t, g, a, m), n, args_.repeats)
 
-    print(f"{name}: {n} samples at {1 / np.median(np.diff(t)):.1f} Hz, best of {args.repeats}")
+    print(f"{name}: {n} samples at {1 / np.median(np.diff(t)):.1f} Hz, best of {args_.repeats}")
     print(f"{'method':22s} {'samples/s (wall)':>18s} {'samples/s (CPU)':>18s}")
     for name, (wall, cpu) in rates.items():
         print(f"{name:22s} {wall:18,.0f} {cpu:18,.0f}")

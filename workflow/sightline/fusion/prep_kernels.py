@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit
 
-from sightline.fusion.quatmath import FASTMATH, qexp, qmul, qnormalize, qrot, qrot_inv
+from sightline.fusion.quatmath import FASTMATH, qrot, qrot_inv, qstep
 
 _OPTS = {"cache": True, "fastmath": FASTMATH, "error_model": "numpy", "nogil": True}
 
@@ -139,22 +139,20 @@ def smoothed_gravity_kernel(t, gyr, acc, bias, coeffs, lead, q_g, up):
     reflection), turned back and normalised."""
     n = t.shape[0]
     qw, qx, qy, qz = 1.0, 0.0, 0.0, 0.0
+    b0, b1, b2 = bias[0], bias[1], bias[2]
     a_i = np.empty((n, 3))
     for k in range(n):
         if k > 0:
-            dt = t[k] - t[k - 1]
-            wx, wy, wz = gyr[k, 0] - bias[0], gyr[k, 1] - bias[1], gyr[k, 2] - bias[2]
-            if math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz):
-                ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
-                qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
+            g0, g1, g2 = gyr[k, 0], gyr[k, 1], gyr[k, 2]
+            qw, qx, qy, qz = qstep(qw, qx, qy, qz, g0, g1, g2, b0, b1, b2, t[k] - t[k - 1])
         q_g[k, 0], q_g[k, 1], q_g[k, 2], q_g[k, 3] = qw, qx, qy, qz
         ax, ay, az = acc[k, 0], acc[k, 1], acc[k, 2]
         if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az)):
             ax, ay, az = 0.0, 0.0, 0.0
         a_i[k, 0], a_i[k, 1], a_i[k, 2] = qrot(qw, qx, qy, qz, ax, ay, az)
-    b0, b1, b2, a1, a2 = coeffs[0], coeffs[1], coeffs[2], coeffs[3], coeffs[4]
-    _biquad_pass(a_i, b0, b1, b2, a1, a2, False, lead)
-    _biquad_pass(a_i, b0, b1, b2, a1, a2, True, lead)
+    c0, c1, c2, a1, a2 = coeffs[0], coeffs[1], coeffs[2], coeffs[3], coeffs[4]
+    _biquad_pass(a_i, c0, c1, c2, a1, a2, False, lead)
+    _biquad_pass(a_i, c0, c1, c2, a1, a2, True, lead)
     for k in range(n):
         ux, uy, uz = qrot_inv(
             q_g[k, 0], q_g[k, 1], q_g[k, 2], q_g[k, 3], a_i[k, 0], a_i[k, 1], a_i[k, 2]

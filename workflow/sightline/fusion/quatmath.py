@@ -48,6 +48,17 @@ def qexp(rx, ry, rz):
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
+def qstep(w, x, y, z, gx, gy, gz, bx, by, bz, dt):
+    """``q * exp((g - b) dt)`` normalised: one gyroscope step of ``q`` with the rate ``g``
+    less the bias ``b`` (rad/s) over ``dt``; a non-finite rate is no rotation."""
+    wx, wy, wz = gx - bx, gy - by, gz - bz
+    if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
+        return w, x, y, z
+    ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
+    return qnormalize(*qmul(w, x, y, z, ew, ex, ey, ez))
+
+
+@njit(cache=True, fastmath=FASTMATH, error_model="numpy")
 def qlog(w, x, y, z):
     """Rotation vector (rad) of a unit quaternion, the shorter way round (angle in [0, pi])."""
     if w < 0.0:

@@ -93,10 +93,12 @@ __all__ = [
     "disturbance_mask",
     "estimate_mag_lag",
     "field_features",
+    "forward_pass",
     "magnetic_references",
     "prepare_measurements",
     "rest_mask",
     "run_smoother",
+    "smooth_pass",
     "smoothed_gravity",
 ]
 
@@ -537,7 +539,11 @@ def node_indices(t: F64, rate_hz: float) -> np.ndarray:
     return idx
 
 
-def _forward(t, g, meas: _Measurements, use_gyro, decl, q0, b0, p0, params) -> dict:
+#: The forward filter's node arrays, in the order both kernels take them.
+_PASS_ARRAYS = ("q_plus", "b_plus", "q_minus", "pp_plus", "pp_minus", "s_mat")
+
+
+def forward_pass(t, g, meas: _Measurements, use_gyro, decl, q0, b0, p0, params) -> dict:
     """The forward filter at the nodes (:func:`forward_kernel`); its outputs by name."""
     nodes = node_indices(t, params.node_rate_hz)
     m = len(nodes)
@@ -572,19 +578,19 @@ def _forward(t, g, meas: _Measurements, use_gyro, decl, q0, b0, p0, params) -> d
         walk**2,
         params.gyro_bias_rw_rad_s2_sqrt_hz**2 if use_gyro else 0.0,
         params.mag_tilt_coupling,
-        fw["q_plus"],
-        fw["b_plus"],
-        fw["q_minus"],
-        fw["pp_plus"],
-        fw["pp_minus"],
-        fw["s_mat"],
+        *(fw[k] for k in _PASS_ARRAYS),
         _PACK,
         fw["flags"],
     )
     return fw
 
 
-def _smooth(t, g, fw: dict, smooth: bool):
+def _state_arrays(n: int) -> tuple[F64, F64, F64]:
+    """Empty quaternions (n, 4), biases (n, 3) and attitude covariances (n, 3, 3)."""
+    return np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3, 3))
+
+
+def smooth_pass(t, g, fw: dict, smooth: bool):
     """RTS at the nodes (when ``smooth``) and every sample from the nodes: ``q`` (N, 4),
     ``b`` (N, 3), ``cov`` (N, 3, 3) and the flags of the node ending each sample's interval."""
     n = len(t)
@@ -592,28 +598,12 @@ def _smooth(t, g, fw: dict, smooth: bool):
     m = len(nodes)
     smooth = smooth and m > 1
     if smooth:
-        q_n = np.empty((m, 4))
-        b_n = np.empty((m, 3))
-        cov_n = np.empty((m, 3, 3))
-        backward_kernel(
-            use_gyro,
-            fw["q_plus"],
-            fw["b_plus"],
-            fw["q_minus"],
-            fw["pp_plus"],
-            fw["pp_minus"],
-            fw["s_mat"],
-            _PACK,
-            q_n,
-            b_n,
-            cov_n,
-        )
+        q_n, b_n, cov_n = _state_arrays(m)
+        backward_kernel(use_gyro, *(fw[k] for k in _PASS_ARRAYS), _PACK, q_n, b_n, cov_n)
     else:
         q_n, b_n = fw["q_plus"], fw["b_plus"]
         cov_n = np.ascontiguousarray(fw["pp_plus"][:, _PACK[:3, :3]])
-    q = np.empty((n, 4))
-    b = np.empty((n, 3))
-    cov = np.empty((n, 3, 3))
+    q, b, cov = _state_arrays(n)
     fill_kernel(t, g, nodes, use_gyro, smooth, q_n, b_n, cov_n, q, b, cov)
     owner = np.minimum(np.searchsorted(nodes, np.arange(n)), m - 1)
     return q, b, cov, fw["flags"][owner]
@@ -621,8 +611,8 @@ def _smooth(t, g, fw: dict, smooth: bool):
 
 def _one_pass(t, g, meas: _Measurements, use_gyro, decl, q0, b0, p0, params):
     """Forward filter, RTS and every sample: ``q``, ``b``, ``cov``, flags."""
-    fw = _forward(t, g, meas, use_gyro, decl, q0, b0, p0, params)
-    return _smooth(t, g, fw, params.smooth)
+    fw = forward_pass(t, g, meas, use_gyro, decl, q0, b0, p0, params)
+    return smooth_pass(t, g, fw, params.smooth)
 
 
 def prepare_measurements(
@@ -736,7 +726,7 @@ def run_smoother(
     p0[:3, :3] = np.eye(3) * math.radians(params.sigma_init_attitude_deg) ** 2
     p0[3:, 3:] = np.eye(3) * (params.sigma_init_bias_rad_s**2 if use_gyro else 1e-12)
     args = (use_gyro, decl, q0, b0, p0, params)
-    fw = _forward(t, g, meas, *args)
+    fw = forward_pass(t, g, meas, *args)
     passes = 1
     b_mean = np.mean(fw["b_plus"][len(fw["nodes"]) // 2 :], axis=0)  # the converged half
     refine = params.acc_lp_rebias_deg_s
@@ -745,9 +735,9 @@ def run_smoother(
         up, _ = smoothed_gravity(t, g, a, params.acc_lp_tau_s, b_mean)
         meas.up = np.ascontiguousarray(up)
         meas.acc_var = np.where(np.isfinite(up).all(axis=1), prep["acc_var"], np.inf)
-        fw = _forward(t, g, meas, *args)
+        fw = forward_pass(t, g, meas, *args)
         passes += 1
-    q, b, cov, flags = _smooth(t, g, fw, params.smooth)
+    q, b, cov, flags = smooth_pass(t, g, fw, params.smooth)
     spans: list[dict] = []
     mag_ok, raw_ok = prep["mag_ok"], prep["raw_ok"]
     if use_mag and use_gyro and params.mag_span_offsets and not raw_ok.all():

@@ -23,6 +23,7 @@ from sightline.fusion.quatmath import (
     qnormalize,
     qrot,
     qrot_inv,
+    qstep,
 )
 
 # packed upper-triangle index of a symmetric 6 x 6 matrix
@@ -238,11 +239,8 @@ def forward_kernel(
             for kk in range(nodes[jn - 1] + 1, k + 1):
                 if use_gyro:
                     dt = t[kk] - t[kk - 1]
-                    wx, wy, wz = gyr[kk, 0] - bx, gyr[kk, 1] - by, gyr[kk, 2] - bz
-                    if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
-                        wx, wy, wz = 0.0, 0.0, 0.0
-                    ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
-                    qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
+                    g0, g1, g2 = gyr[kk, 0], gyr[kk, 1], gyr[kk, 2]
+                    qw, qx, qy, qz = qstep(qw, qx, qy, qz, g0, g1, g2, bx, by, bz, dt)
                     qmatrix(qw, qx, qy, qz, rm)
                     for i in range(3):
                         for j in range(3):
@@ -513,11 +511,8 @@ def fill_kernel(t, gyr, nodes, use_gyro, blend, q_n, b_n, cov_n, q_out, b_out, c
         for kk in range(k0 + 1, k1 + 1):
             if use_gyro:
                 dt = t[kk] - t[kk - 1]
-                wx, wy, wz = gyr[kk, 0] - bx, gyr[kk, 1] - by, gyr[kk, 2] - bz
-                if not (math.isfinite(wx) and math.isfinite(wy) and math.isfinite(wz)):
-                    wx, wy, wz = 0.0, 0.0, 0.0
-                ew, ex, ey, ez = qexp(wx * dt, wy * dt, wz * dt)
-                qw, qx, qy, qz = qnormalize(*qmul(qw, qx, qy, qz, ew, ex, ey, ez))
+                g0, g1, g2 = gyr[kk, 0], gyr[kk, 1], gyr[kk, 2]
+                qw, qx, qy, qz = qstep(qw, qx, qy, qz, g0, g1, g2, bx, by, bz, dt)
             q_out[kk, 0], q_out[kk, 1], q_out[kk, 2], q_out[kk, 3] = qw, qx, qy, qz
         ex_, ey_, ez_ = 0.0, 0.0, 0.0
         if blend or not use_gyro:
