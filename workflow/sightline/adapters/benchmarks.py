@@ -143,7 +143,8 @@ def aim_note(bench) -> str:
         f"Aiming: the azimuth / elevation of the device axis {list(bench['pointing_axis'])} "
         f"over the samples where it is within {bench['aim_max_elevation_deg']:g} deg of "
         "horizontal under the truth (aim_fraction of them): aim_azimuth_rmse_deg, "
-        "aim_azimuth_mean_deg (signed mean, estimate - truth), aim_elevation_rmse_deg; NaN "
+        "aim_azimuth_mean_deg (signed mean, estimate - truth: the recording's heading bias), "
+        "aim_azimuth_std_deg (the noise about that mean), aim_elevation_rmse_deg; NaN "
         "without such samples."
     )
 
@@ -220,6 +221,12 @@ def run_phone(input, output, params, wildcards, log) -> None:
                 if best
                 else []
             ),
+            "magnetic_disturbance_deg: the heading-error scale of the calibrated field's norm "
+            "and dip (under that method's orientation) against the World Magnetic Model; "
+            "heading_prior_deg: the heading-bias prior the project's 95 % ellipse would give "
+            "that recording (config metrics.uncertainty; docs/fusion.md 'The heading prior'); "
+            "heading_coverage_2sigma: the share of samples whose heading error is within twice "
+            "the method's own heading sigma (methods with a covariance).",
             TIMING_NOTE,
         ]
         write_html_page(
