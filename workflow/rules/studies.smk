@@ -3,18 +3,51 @@
 # data file named in config `zero_error`, results in reports/validation/), the Monte Carlo
 # studies of Chapter 5, the Cramer-Rao bound and the efficiency of the weighted
 # least-squares intersection (reports/simulations/).
-from sightline.adapters.studies.outputs import study_outputs
-from sightline.adapters.studies.zero_error import zero_error_groups
-
 ZERO_ERROR_DIR = f"{REPORTS}/validation"
-ZERO_ERROR_GROUPS = zero_error_groups(config["zero_error"]["scenarios_file"])
+ZERO_ERROR_GROUPS = dag.zero_error_groups(config["zero_error"]["scenarios_file"])
 
 SIM = f"{REPORTS}/simulations"
 STUDY_DATA = f"{INTER}/studies"
-STUDY_FIGS = study_outputs(REPORTS, config["studies"])
+STUDY_FIGS = dag.study_outputs(REPORTS, config["studies"])
+
+# Chunked Monte Carlo (docs/studies.md, "Blocks and chunks"): a study's draws come in blocks
+# of `block_draws`, each seeded on its own; rule <study>_chunk draws chunk {chunk} (0 ..
+# CHUNKS - 1) of whole blocks and writes its partial results, one Parquet file per table;
+# rule <study> gathers every chunk's tables in block order. The results are the same bytes
+# for any `studies.chunks`. The chunk jobs of the compiled kernels run them on `threads:`.
+# Job sizes measured on this machine (docs/performance.md, "Studies"): a chunk job that runs the
+# compiled kernels peaks at 550-650 MB at any size (the sums are small), one with raw samples
+# grows with its draws; runtime grows with the draws (dag.per_draws).
+CHUNKS = config["studies"]["chunks"]
+CHUNK_LOGS = f"{INTER}/logs/studies/chunks"
+
+
+rule mc2d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(
+            600, 200, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc2d_static"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc2d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
 
 
 rule mc2d_static:
+    input:
+        samples=dag.study_chunks(STUDY_DATA, "mc2d_static", "samples", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc2d_static.csv"),
         html=f"{SIM}/mc2d_static.html",
@@ -31,6 +64,10 @@ rule mc2d_static:
         ),
     log:
         f"{INTER}/logs/studies/mc2d_static.log",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(1000, 500, config["studies"]["mc2d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc2d_static"]["iterations"]),
     params:
         study=config["studies"]["mc2d_static"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_static"),
@@ -38,7 +75,37 @@ rule mc2d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc2d_distance_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunk(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc2d_distance/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 40, config["studies"]["mc2d_distance"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc2d_distance"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc2d_distance:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc2d_distance", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc2d_distance", "hist", CHUNKS),
+        pairs=dag.study_chunks(STUDY_DATA, "mc2d_distance", "pairs", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc2d_distance.csv"),
         **with_record(bias_csv=f"{SIM}/mc2d_distance_bias.csv"),
@@ -51,6 +118,10 @@ rule mc2d_distance:
         fig_share=reported(f"{SIM}/mc2d_distance_bias_share.png", "mc2d_distance"),
     log:
         f"{INTER}/logs/studies/mc2d_distance.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["mc2d_distance"],
         code=code_of("sightline.adapters.studies.mc2d:run_mc2d_distance"),
@@ -58,7 +129,35 @@ rule mc2d_distance:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule angle_sweep_2d_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/angle_sweep_2d/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 20, config["studies"]["angle_sweep_2d"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["angle_sweep_2d"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule angle_sweep_2d:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "angle_sweep_2d", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/angle_sweep_2d.csv"),
         html=f"{SIM}/angle_sweep_2d.html",
@@ -75,6 +174,10 @@ rule angle_sweep_2d:
         ),
     log:
         f"{INTER}/logs/studies/angle_sweep_2d.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["angle_sweep_2d"],
         code=code_of("sightline.adapters.studies.mc2d:run_angle_sweep_2d"),
@@ -82,9 +185,33 @@ rule angle_sweep_2d:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_static_chunk:
+    output:
+        samples=dag.study_chunk(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_static/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(
+            600, 400, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
+        runtime=dag.per_draws(
+            5, 5, config["studies"]["mc3d_static"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_static"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static_chunk"),
+    run:
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_static:
     input:
         paper=config["paths"]["paper_values"],
+        samples=dag.study_chunks(STUDY_DATA, "mc3d_static", "samples", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_static.csv"),
         html=f"{SIM}/mc3d_static.html",
@@ -92,6 +219,10 @@ rule mc3d_static:
         figs=reported(STUDY_FIGS["mc3d_static"], "mc3d_static"),
     log:
         f"{INTER}/logs/studies/mc3d_static.log",
+    threads: 1
+    resources:
+        mem_mb=dag.per_draws(1000, 1000, config["studies"]["mc3d_static"]["iterations"]),
+        runtime=dag.per_draws(30, 5, config["studies"]["mc3d_static"]["iterations"]),
     params:
         study=config["studies"]["mc3d_static"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_static"),
@@ -99,7 +230,35 @@ rule mc3d_static:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_noise_sweep_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_noise_sweep/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 10, config["studies"]["mc3d_noise_sweep"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_noise_sweep"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_noise_sweep:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_noise_sweep", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_noise_sweep.csv"),
         html=f"{SIM}/mc3d_noise_sweep.html",
@@ -107,6 +266,10 @@ rule mc3d_noise_sweep:
         figs=reported(STUDY_FIGS["mc3d_noise_sweep"], "mc3d_noise_sweep"),
     log:
         f"{INTER}/logs/studies/mc3d_noise_sweep.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_noise_sweep"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_noise_sweep"),
@@ -114,7 +277,35 @@ rule mc3d_noise_sweep:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule mc3d_moving_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunk(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/mc3d_moving/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 2
+    resources:
+        mem_mb=900,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["mc3d_moving"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["mc3d_moving"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule mc3d_moving:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "mc3d_moving", "sums", CHUNKS),
+        hist=dag.study_chunks(STUDY_DATA, "mc3d_moving", "hist", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/mc3d_moving.csv"),
         html=f"{SIM}/mc3d_moving.html",
@@ -127,6 +318,10 @@ rule mc3d_moving:
         fig_bounds=reported(f"{SIM}/mc3d_moving_bounds.png", "mc3d_moving"),
     log:
         f"{INTER}/logs/studies/mc3d_moving.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["mc3d_moving"],
         code=code_of("sightline.adapters.studies.mc3d:run_mc3d_moving"),
@@ -152,6 +347,10 @@ rule covariance_mapping:
         fig_3d=reported(f"{SIM}/covariance_mapping_3d.png", "covariance_mapping"),
     log:
         f"{INTER}/logs/studies/covariance_mapping.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["covariance_mapping"],
         code=code_of("sightline.adapters.studies.bounds:run_covariance_mapping"),
@@ -159,7 +358,33 @@ rule covariance_mapping:
         run_stage(rule, input, output, params, wildcards, log)
 
 
+rule efficiency_chunk:
+    output:
+        sums=dag.study_chunk(STUDY_DATA, "efficiency", "sums", CHUNKS),
+    log:
+        f"{CHUNK_LOGS}/efficiency/{{chunk}}of{CHUNKS}.log",
+    wildcard_constraints:
+        chunk=r"\d+",
+    threads: 1
+    resources:
+        mem_mb=800,
+        runtime=dag.per_draws(
+            5, 50, config["studies"]["efficiency"]["iterations"], CHUNKS
+        ),
+    params:
+        study=config["studies"]["efficiency"],
+        chunks=CHUNKS,
+        code=code_of("sightline.adapters.studies.bounds:run_efficiency_chunk"),
+    run:
+        from sightline.studies.kernels import set_threads
+
+        set_threads(threads)
+        run_stage(rule, input, output, params, wildcards, log)
+
+
 rule efficiency:
+    input:
+        sums=dag.study_chunks(STUDY_DATA, "efficiency", "sums", CHUNKS),
     output:
         **with_record(csv=f"{SIM}/efficiency.csv"),
         html=f"{SIM}/efficiency.html",
@@ -167,6 +392,10 @@ rule efficiency:
         fig=reported(f"{SIM}/efficiency.png", "efficiency"),
     log:
         f"{INTER}/logs/studies/efficiency.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         study=config["studies"]["efficiency"],
         code=code_of("sightline.adapters.studies.bounds:run_efficiency"),
@@ -186,6 +415,10 @@ rule zero_error_2d:
         ),
     log:
         f"{INTER}/logs/validation/zero_error_2d.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=5,
     params:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_2d"),
@@ -208,6 +441,10 @@ rule zero_error_3d:
         ),
     log:
         f"{INTER}/logs/validation/zero_error_3d.log",
+    threads: 1
+    resources:
+        mem_mb=700,
+        runtime=5,
     params:
         zero_error=config["zero_error"],
         code=code_of("sightline.adapters.studies.zero_error:run_zero_error_3d"),
