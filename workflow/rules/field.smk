@@ -105,9 +105,7 @@ rule field_metrics:
         gps=lambda w: dag.observer_files(
             INTER, SESSIONS[w.session], "validated/gps.parquet"
         ),
-        fusion=lambda w: field_session.observer_files(
-            INTER, SESSIONS[w.session], "fusion.json"
-        ),
+        fusion=lambda w: dag.observer_files(INTER, SESSIONS[w.session], "fusion.json"),
         paper_values=PAPER_VALUES,
     output:
         **with_record(
