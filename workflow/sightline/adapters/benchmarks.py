@@ -42,9 +42,28 @@ COLUMNS = [
     "samples_per_s",
 ]
 #: Columns of phone.csv.
-PHONE_COLUMNS = ["trial", "device", "motion", "disturbed", *COLUMNS[1:]]
+PHONE_COLUMNS = [
+    "trial",
+    "device",
+    "motion",
+    "disturbed",
+    *COLUMNS[1:-1],
+    "heading_coverage_2sigma",
+    "magnetic_disturbance_deg",
+    "heading_prior_deg",
+    COLUMNS[-1],
+]
+
+#: The columns of phone.csv that broad.csv does not have (averaged in the mean rows too).
+PHONE_EXTRA = ("heading_coverage_2sigma", "magnetic_disturbance_deg", "heading_prior_deg")
 #: Decimals of the HTML tables.
-DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {"samples_per_s": 0, "aim_fraction": 2}
+DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {
+    "samples_per_s": 0,
+    "aim_fraction": 2,
+    "heading_coverage_2sigma": 2,
+    "magnetic_disturbance_deg": 2,
+    "heading_prior_deg": 2,
+}
 
 
 def run(input, output, params, wildcards, log) -> None:
@@ -124,7 +143,8 @@ def aim_note(bench) -> str:
         f"Aiming: the azimuth / elevation of the device axis {list(bench['pointing_axis'])} "
         f"over the samples where it is within {bench['aim_max_elevation_deg']:g} deg of "
         "horizontal under the truth (aim_fraction of them): aim_azimuth_rmse_deg, "
-        "aim_azimuth_mean_deg (signed mean, estimate - truth), aim_elevation_rmse_deg; NaN "
+        "aim_azimuth_mean_deg (signed mean, estimate - truth: the recording's heading bias), "
+        "aim_azimuth_std_deg (the noise about that mean), aim_elevation_rmse_deg; NaN "
         "without such samples."
     )
 
@@ -155,6 +175,7 @@ def run_phone(input, output, params, wildcards, log) -> None:
                 bool(bench["peers"].get("phone_own", True)),
                 axis,
                 bench["aim_max_elevation_deg"],
+                param(params, "uncertainty", None),
             ):
                 rows.append(row)
                 logger.info(
@@ -200,6 +221,12 @@ def run_phone(input, output, params, wildcards, log) -> None:
                 if best
                 else []
             ),
+            "magnetic_disturbance_deg: the heading-error scale of the calibrated field's norm "
+            "and dip (under that method's orientation) against the World Magnetic Model; "
+            "heading_prior_deg: the heading-bias prior the project's 95 % ellipse would give "
+            "that recording (config metrics.uncertainty; docs/fusion.md 'The heading prior'); "
+            "heading_coverage_2sigma: the share of samples whose heading error is within twice "
+            "the method's own heading sigma (methods with a covariance).",
             TIMING_NOTE,
         ]
         write_html_page(
@@ -234,7 +261,7 @@ def phone_table(rows) -> pl.DataFrame:
     means = []
     for motion in [*motions, "all"]:
         sel = [r for r in rows if motion == "all" or r["motion"] == motion]
-        for m in mean_rows(sel):
+        for m in mean_rows(sel, columns=[*MEAN_COLUMNS, *PHONE_EXTRA]):
             means.append({**m, "device": "", "motion": motion, "disturbed": None})
     frame = pl.DataFrame(rows + means, infer_schema_length=None)
     return frame.select(PHONE_COLUMNS)
