@@ -8,6 +8,7 @@ Smartphones", PerCom 2017; github.com/tyrex-team/benchmarks-attitude-smartphones
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -179,7 +180,9 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     from sightline.adapters import benchmarks as adapter
 
     keep = _spec(root, IOS)
-    monkeypatch.setattr(phone, "available_trials", lambda r: [keep])
+    # a trial whose folder is gone is reported on the page, the others are scored
+    gone = dataclasses.replace(keep, name="Thibaud_iPhone5_NoDist_Gone")
+    monkeypatch.setattr(phone, "available_trials", lambda r: [keep, gone])
     bench = {
         **config["benchmarks"],
         "phone_dir": str(root),
@@ -200,5 +203,8 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     assert set(df["method"]) == {*config["benchmarks"]["methods"], "vqf_offline", phone.OWN}
     means = df.filter(pl.col("trial") == "mean")
     assert set(means["motion"]) == {"phoning", "all"}
-    assert "Smartphone attitude benchmark" in (tmp_path / "phone.html").read_text()
+    page = (tmp_path / "phone.html").read_text()
+    assert "Smartphone attitude benchmark" in page
+    assert "Not scored: Thibaud_iPhone5_NoDist_Gone" in page
+    assert gone.name not in set(df["trial"])
     assert (tmp_path / "phone.png").stat().st_size > 1000

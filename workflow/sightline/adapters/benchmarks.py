@@ -165,18 +165,25 @@ def run_phone(input, output, params, wildcards, log) -> None:
         axis = tuple(float(v) for v in bench["pointing_axis"])
         warm_up(bench["methods"], fusion)
         rows = []
+        skipped: list[str] = []
         for spec in specs:
-            prepared = prepare_trial(root, spec, calibration)
-            for row in run_methods(
-                prepared,
-                bench["methods"],
-                fusion,
-                peers,
-                bool(bench["peers"].get("phone_own", True)),
-                axis,
-                bench["aim_max_elevation_deg"],
-                param(params, "uncertainty", None),
-            ):
+            try:
+                prepared = prepare_trial(root, spec, calibration)
+                trial_rows = run_methods(
+                    prepared,
+                    bench["methods"],
+                    fusion,
+                    peers,
+                    bool(bench["peers"].get("phone_own", True)),
+                    axis,
+                    bench["aim_max_elevation_deg"],
+                    param(params, "uncertainty", None),
+                )
+            except SightlineError as exc:  # a bad trial is reported, the others are scored
+                skipped.append(f"{spec.name}: {exc}")
+                logger.warning("trial %s not scored: %s", spec.name, exc)
+                continue
+            for row in trial_rows:
                 rows.append(row)
                 logger.info(
                     "%s %s: %.3f deg total, %.3f deg aiming azimuth",
@@ -185,6 +192,8 @@ def run_phone(input, output, params, wildcards, log) -> None:
                     row["total_rmse_deg"],
                     row["aim_azimuth_rmse_deg"],
                 )
+        if not rows:
+            raise SightlineError(f"benchmarks.phone_dir {root}: no trial could be scored")
         table = phone_table(rows)
         write_csv(table, output.csv)
         bar_chart(
@@ -228,6 +237,7 @@ def run_phone(input, output, params, wildcards, log) -> None:
             "heading_coverage_2sigma: the share of samples whose heading error is within twice "
             "the method's own heading sigma (methods with a covariance).",
             TIMING_NOTE,
+            *[f"Not scored: {line}" for line in skipped],
         ]
         write_html_page(
             output.html,
