@@ -8,6 +8,7 @@ Smartphones", PerCom 2017; github.com/tyrex-team/benchmarks-attitude-smartphones
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -26,8 +27,8 @@ ANDROID = "Thibaud_Nexus5_NoDist_AR"
 IOS = "Thibaud_iPhone5_NoDist_Phoning"
 #: Bounds (docs/fusion.md, "Smartphone benchmark"): total RMSE and, for the aiming trial, the
 #: back-camera azimuth RMSE of the default method on these two trials, degrees.
-TOTAL_BOUND_DEG = 5.0
-AIM_AZIMUTH_BOUND_DEG = 4.0
+TOTAL_BOUND_DEG = 4.0
+AIM_AZIMUTH_BOUND_DEG = 3.5
 
 
 @pytest.fixture(scope="module")
@@ -125,6 +126,7 @@ def test_trial_scored_end_to_end(root, config, name):
         True,
         (0.0, 0.0, -1.0),
         60.0,
+        config["metrics"]["uncertainty"],
     )
     by = {r["method"]: r for r in rows}
     default = by[config["fusion"]["method"]]
@@ -135,6 +137,14 @@ def test_trial_scored_end_to_end(root, config, name):
         assert default["aim_azimuth_rmse_deg"] < AIM_AZIMUTH_BOUND_DEG
     own = by[phone.OWN]
     assert np.isnan(own["samples_per_s"]) and own["total_rmse_deg"] < 30.0
+    # the benchmark room's field is weaker and steeper than the model's: a disturbance of a
+    # few degrees, and the heading prior grown with it, within its 95 % interval here
+    assert 3.0 < default["magnetic_disturbance_deg"] < 20.0
+    prior = default["heading_prior_deg"]
+    assert prior > config["metrics"]["uncertainty"]["heading_bias_sigma_deg"]
+    if name == ANDROID:
+        assert abs(default["aim_azimuth_mean_deg"]) < 1.96 * prior
+    assert 0.0 <= default["heading_coverage_2sigma"] <= 1.0
 
 
 def test_truth_at_drops_lost_and_bad_frames():
@@ -170,7 +180,9 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     from sightline.adapters import benchmarks as adapter
 
     keep = _spec(root, IOS)
-    monkeypatch.setattr(phone, "available_trials", lambda r: [keep])
+    # a trial whose folder is gone is reported on the page, the others are scored
+    gone = dataclasses.replace(keep, name="Thibaud_iPhone5_NoDist_Gone")
+    monkeypatch.setattr(phone, "available_trials", lambda r: [keep, gone])
     bench = {
         **config["benchmarks"],
         "phone_dir": str(root),
@@ -178,7 +190,10 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     }
     out = report_outputs(tmp_path, "phone")
     params = SimpleNamespace(
-        benchmarks=bench, fusion=config["fusion"], calibration=config["calibration"]
+        benchmarks=bench,
+        fusion=config["fusion"],
+        calibration=config["calibration"],
+        uncertainty=config["metrics"]["uncertainty"],
     )
     adapter.run_phone(
         SimpleNamespace(trials=[]), out, params, SimpleNamespace(), [str(tmp_path / "p.log")]
@@ -188,5 +203,8 @@ def test_phone_report_files(root, config, tmp_path, monkeypatch):
     assert set(df["method"]) == {*config["benchmarks"]["methods"], "vqf_offline", phone.OWN}
     means = df.filter(pl.col("trial") == "mean")
     assert set(means["motion"]) == {"phoning", "all"}
-    assert "Smartphone attitude benchmark" in (tmp_path / "phone.html").read_text()
+    page = (tmp_path / "phone.html").read_text()
+    assert "Smartphone attitude benchmark" in page
+    assert "Not scored: Thibaud_iPhone5_NoDist_Gone" in page
+    assert gone.name not in set(df["trial"])
     assert (tmp_path / "phone.png").stat().st_size > 1000

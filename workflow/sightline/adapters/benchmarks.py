@@ -42,9 +42,28 @@ COLUMNS = [
     "samples_per_s",
 ]
 #: Columns of phone.csv.
-PHONE_COLUMNS = ["trial", "device", "motion", "disturbed", *COLUMNS[1:]]
+PHONE_COLUMNS = [
+    "trial",
+    "device",
+    "motion",
+    "disturbed",
+    *COLUMNS[1:-1],
+    "heading_coverage_2sigma",
+    "magnetic_disturbance_deg",
+    "heading_prior_deg",
+    COLUMNS[-1],
+]
+
+#: The columns of phone.csv that broad.csv does not have (averaged in the mean rows too).
+PHONE_EXTRA = ("heading_coverage_2sigma", "magnetic_disturbance_deg", "heading_prior_deg")
 #: Decimals of the HTML tables.
-DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {"samples_per_s": 0, "aim_fraction": 2}
+DECIMALS = {c: 3 for c in MEAN_COLUMNS} | {
+    "samples_per_s": 0,
+    "aim_fraction": 2,
+    "heading_coverage_2sigma": 2,
+    "magnetic_disturbance_deg": 2,
+    "heading_prior_deg": 2,
+}
 
 
 def run(input, output, params, wildcards, log) -> None:
@@ -124,7 +143,8 @@ def aim_note(bench) -> str:
         f"Aiming: the azimuth / elevation of the device axis {list(bench['pointing_axis'])} "
         f"over the samples where it is within {bench['aim_max_elevation_deg']:g} deg of "
         "horizontal under the truth (aim_fraction of them): aim_azimuth_rmse_deg, "
-        "aim_azimuth_mean_deg (signed mean, estimate - truth), aim_elevation_rmse_deg; NaN "
+        "aim_azimuth_mean_deg (signed mean, estimate - truth: the recording's heading bias), "
+        "aim_azimuth_std_deg (the noise about that mean), aim_elevation_rmse_deg; NaN "
         "without such samples."
     )
 
@@ -145,17 +165,25 @@ def run_phone(input, output, params, wildcards, log) -> None:
         axis = tuple(float(v) for v in bench["pointing_axis"])
         warm_up(bench["methods"], fusion)
         rows = []
+        skipped: list[str] = []
         for spec in specs:
-            prepared = prepare_trial(root, spec, calibration)
-            for row in run_methods(
-                prepared,
-                bench["methods"],
-                fusion,
-                peers,
-                bool(bench["peers"].get("phone_own", True)),
-                axis,
-                bench["aim_max_elevation_deg"],
-            ):
+            try:
+                prepared = prepare_trial(root, spec, calibration)
+                trial_rows = run_methods(
+                    prepared,
+                    bench["methods"],
+                    fusion,
+                    peers,
+                    bool(bench["peers"].get("phone_own", True)),
+                    axis,
+                    bench["aim_max_elevation_deg"],
+                    param(params, "uncertainty", None),
+                )
+            except SightlineError as exc:  # a bad trial is reported, the others are scored
+                skipped.append(f"{spec.name}: {exc}")
+                logger.warning("trial %s not scored: %s", spec.name, exc)
+                continue
+            for row in trial_rows:
                 rows.append(row)
                 logger.info(
                     "%s %s: %.3f deg total, %.3f deg aiming azimuth",
@@ -164,6 +192,8 @@ def run_phone(input, output, params, wildcards, log) -> None:
                     row["total_rmse_deg"],
                     row["aim_azimuth_rmse_deg"],
                 )
+        if not rows:
+            raise SightlineError(f"benchmarks.phone_dir {root}: no trial could be scored")
         table = phone_table(rows)
         write_csv(table, output.csv)
         bar_chart(
@@ -200,7 +230,14 @@ def run_phone(input, output, params, wildcards, log) -> None:
                 if best
                 else []
             ),
+            "magnetic_disturbance_deg: the heading-error scale of the calibrated field's norm "
+            "and dip (under that method's orientation) against the World Magnetic Model; "
+            "heading_prior_deg: the heading-bias prior the project's 95 % ellipse would give "
+            "that recording (config metrics.uncertainty; docs/fusion.md 'The heading prior'); "
+            "heading_coverage_2sigma: the share of samples whose heading error is within twice "
+            "the method's own heading sigma (methods with a covariance).",
             TIMING_NOTE,
+            *[f"Not scored: {line}" for line in skipped],
         ]
         write_html_page(
             output.html,
@@ -234,7 +271,7 @@ def phone_table(rows) -> pl.DataFrame:
     means = []
     for motion in [*motions, "all"]:
         sel = [r for r in rows if motion == "all" or r["motion"] == motion]
-        for m in mean_rows(sel):
+        for m in mean_rows(sel, columns=[*MEAN_COLUMNS, *PHONE_EXTRA]):
             means.append({**m, "device": "", "motion": motion, "disturbed": None})
     frame = pl.DataFrame(rows + means, infer_schema_length=None)
     return frame.select(PHONE_COLUMNS)
