@@ -1,6 +1,7 @@
 """Smartphone attitude benchmark: the trial list, the readers (Android and iOS), the frames,
-the scoring and the report, on the training split in ``../shared/data/phone_attitude`` (the
-project's shared data folder beside the repository; CI has it).
+the scoring and the report, on two trials of the training split copied into
+``tests/data/phone_attitude`` (an Android and an iOS trial, in the upstream layout; see
+``ATTRIBUTION.md`` there).
 
 Data: T. Michel, H. Fourati, P. Geneves, N. Layaida, "On Attitude Estimation with
 Smartphones", PerCom 2017; github.com/tyrex-team/benchmarks-attitude-smartphones, CeCILL 2.1.
@@ -16,7 +17,7 @@ import numpy as np
 import polars as pl
 import pytest
 import yaml
-from support import report_outputs
+from support import TEST_DATA, report_outputs
 
 from sightline.benchmarks import phone
 from sightline.benchmarks.metrics import pointing_errors, truth_at
@@ -32,11 +33,8 @@ AIM_AZIMUTH_BOUND_DEG = 3.5
 
 
 @pytest.fixture(scope="module")
-def root(repo_root):
-    path = repo_root.parent / "shared" / "data" / "phone_attitude"
-    if not (path / "trials.json").is_file():
-        pytest.fail(f"{path}: the shared smartphone benchmark data is missing (CI has it)")
-    return path
+def root():
+    return TEST_DATA / "phone_attitude"
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +61,9 @@ def test_trial_list_from_json_and_from_the_authors_code(root):
             b.calibration,
             b.bad_intervals_s,
         )
-    avail = phone.available_trials(root)
-    assert len(avail) == 16 and {s.platform for s in avail} == {"android", "ios"}
+    avail = phone.available_trials(root)  # the two trials copied here, one per platform
+    assert [s.name for s in avail] == sorted([ANDROID, IOS], key=[s.name for s in listed].index)
+    assert {s.platform for s in avail} == {"android", "ios"}
 
 
 def test_trial_list_errors_name_the_folder(tmp_path):
