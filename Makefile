@@ -34,7 +34,7 @@ dryrun: env
 	$(BIN)/sightline run --cores $(CORES) --dry-run
 
 test: env
-	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster"
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster" --durations=15
 
 # the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
 # slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)

@@ -28,7 +28,7 @@ from support import REPO_ROOT, copy_repo
 
 from sightline.records import read_record
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_audit")]
 
 BIN = Path(sys.executable).parent
 SESSION = "wachusett_90_tripod"

@@ -27,7 +27,7 @@ from support import TEST_DATA, copy_repo, tiny_studies
 
 from sightline import failures
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_basic")]
 
 MINI_INCLUDES = (
     "common.smk",

@@ -38,7 +38,7 @@ LOG_NAME = 'x" onerror="alert(2)" &amp; [click](javascript:alert(3)).txt.gz'
 #: A paper_ref that a spreadsheet would run as a formula, with markup inside.
 PAPER_REF = '=HYPERLINK("javascript:alert(4)","<script>alert(5)</script>")'
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_escaping")]
 
 
 def _edit(path: Path, **changes) -> None:

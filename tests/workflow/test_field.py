@@ -30,7 +30,7 @@ BROKEN = "broken_test"
 SUMMARY = "reports/field_tests/summary.csv"
 FUSION_SECTIONS = ("ekf", "fusion", "fuse")
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_field")]
 
 
 def _smk(work: Path, *args: str) -> str:

@@ -21,7 +21,7 @@ BUNDLED = "wachusett_90_tripod"
 SUMMARY = "reports/field_tests/summary.csv"
 METHODS = ("vqf_offline", "vqf")
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_fusion_methods")]
 
 
 def test_vqf_methods_run_through_a_field_session(tmp_path):

@@ -23,7 +23,7 @@ from support import TEST_DATA
 from sightline import failures
 from sightline.provenance import read_provenance
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_ingest_validate")]
 
 SF = TEST_DATA / "sensorfusion"
 FIELD = (

@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 from support import REPO_ROOT, TEST_DATA, copy_repo, planned_jobs
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow")]
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_reliability")]
 
 BIN = Path(sys.executable).parent
 FIELD_INCLUDES = ("common", "sessions", "io", "validation", "calibration", "fusion", "field")

@@ -59,7 +59,7 @@ def snakemake(tmp_path, chunks: int) -> str:
 
 
 @pytest.mark.slow
-@pytest.mark.xdist_group("workflow")
+@pytest.mark.xdist_group("workflow_studies")
 def test_studies_give_the_same_bytes_for_one_and_seven_chunks(tmp_path):
     sim, data = tmp_path / "reports" / "simulations", tmp_path / "inter" / "studies"
     log1 = snakemake(tmp_path, 1)
