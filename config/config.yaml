@@ -8,6 +8,9 @@ paths:
   reports_dir: reports            # CSV + HTML + PNG reports, index.html
   paper_values: data/paper_values.yaml  # the reference report's numbers, transcribed as data
 
+limits:                           # the largest inputs a run reads; an input over a limit fails its session alone (docs/reliability.md)
+  session_yaml_bytes: 1000000     # largest session.yaml read (at planning time), bytes
+
 zero_error:
   scenarios_file: data/zero_error_scenarios.yaml  # 2-D (Appendix A) and 3-D (Fig. 4-20..4-23) scenario tables
   max_error_2d_m: 1.0e-9          # acceptance bound on the 2-D zero-error intersection error, m

@@ -177,6 +177,9 @@ def test_session_params_merge_and_errors(tmp_path, config):
     bad.spec["params"] = {"nonsense": {}}
     with pytest.raises(ConfigError, match="unknown config section"):
         session_config(config, bad, schema)
+    bad.spec["params"] = {"limits": {"session_yaml_bytes": 10**12}}
+    with pytest.raises(ConfigError, match="'params.limits': a session cannot change"):
+        session_config(config, bad, schema)
 
 
 def test_bad_params_fail_that_session_only_at_discovery(tmp_path, config):

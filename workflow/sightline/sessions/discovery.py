@@ -31,6 +31,9 @@ CALIBRATION_KINDS = ("magnetometer_sweep", "gyro_stationary", "gps_static")
 #: Characters a log path may not hold: Snakemake reads ``<name>`` (path variables) and
 #: ``{name}`` (wildcards) in a file path, and such a name would stop the whole workflow.
 PATH_PLACEHOLDER_CHARS = "<>{}"
+#: Config sections a session's ``params:`` may not override (a hostile session.yaml must not
+#: lift the limits it is read within).
+RUN_ONLY_SECTIONS = ("limits",)
 
 
 @dataclass(frozen=True)
@@ -304,6 +307,12 @@ def session_config(
         raise ConfigError(
             f"{session.folder / 'session.yaml'}: key 'params': unknown config section(s) "
             f"{unknown}; expected some of {sorted(config)}"
+        )
+    fixed = sorted(set(override) & set(RUN_ONLY_SECTIONS))
+    if fixed:
+        raise ConfigError(
+            f"{session.folder / 'session.yaml'}: key 'params.{fixed[0]}': a session cannot "
+            "change the run's input limits; set them in config/config.yaml"
         )
     merged = deep_merge(config, override)
     problems = schema_errors(merged, config_schema)

@@ -17,6 +17,7 @@ from sightline.settings.base import Section, section_schema, setting
 from sightline.settings.calibration import Calibration
 from sightline.settings.field import Intersection, Metrics, Pairing, Pose
 from sightline.settings.fusion import Benchmarks, Fusion
+from sightline.settings.limits import Limits
 from sightline.settings.studies import Studies, ZeroError
 from sightline.settings.validation import Validation
 
@@ -55,6 +56,7 @@ class Config(Section):
         "Every tunable of the Sightline pipeline. Each section is owned by one stage family."
     )
     paths: Paths = setting(Paths, "", "folders and data files")
+    limits: Limits = setting(Limits, "", "the largest inputs a run reads")
     zero_error: ZeroError = setting(ZeroError, "", "zero-error validation of the geometry")
     studies: Studies = setting(Studies, "", "Monte Carlo studies of report Chapter 5")
     pose: Pose = setting(Pose, "", "per observer: GPS track joined with the orientation stream")
