@@ -213,6 +213,11 @@ validation:                       # ingest + validate stages: what a usable log 
     gps_static:                   # the phone lies still on the marker
       gps_max_speed_mps: 0.5      # a move faster than a slow drift (beyond the jitter allowance) is an outlier, m/s
 
+limits:                           # what one session's input may cost (docs/reliability.md "Limits"); over a limit, the session fails alone
+  log_max_bytes: 2000000000       # largest content of one log file after gzip decompression, checked while streaming, bytes
+  line_max_bytes: 4096            # longest line of a log, checked while streaming before any reader sees it, bytes
+  stage_timeout_min: 15.0         # wall-clock limit of a stage reading a session's raw input (ingest, validate; run in a child process), min
+
 calibration:                      # calibrate stage (report Section 4.1): per observer of every field test, and the calibration sessions
   resample_hz: null               # rate of the common acc/gyr/mag time grid, Hz; null = the accelerometer's median rate
   zero_phase: true                # Butterworth filters forward-backward (true, zero phase) or causal (false), bool

@@ -17,6 +17,7 @@ from sightline.settings.base import Section, section_schema, setting
 from sightline.settings.calibration import Calibration
 from sightline.settings.field import Intersection, Metrics, Pairing, Pose
 from sightline.settings.fusion import Benchmarks, Fusion
+from sightline.settings.limits import Limits
 from sightline.settings.studies import Studies, ZeroError
 from sightline.settings.validation import Validation
 
@@ -64,6 +65,7 @@ class Config(Section):
     )
     metrics: Metrics = setting(Metrics, "", "per session and summary: error statistics")
     validation: Validation = setting(Validation, "", "what a usable log is")
+    limits: Limits = setting(Limits, "", "what one session's input may cost")
     calibration: Calibration = setting(Calibration, "", "calibrate stage (report Section 4.1)")
     fusion: Fusion = setting(Fusion, "", "fuse stage: orientation per sample and pointing angles")
     benchmarks: Benchmarks = setting(Benchmarks, "", "the BROAD benchmark of the fusion methods")
