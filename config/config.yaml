@@ -8,9 +8,6 @@ paths:
   reports_dir: reports            # CSV + HTML + PNG reports, index.html
   paper_values: data/paper_values.yaml  # the reference report's numbers, transcribed as data
 
-limits:                           # the largest inputs a run reads; an input over a limit fails its session alone (docs/reliability.md)
-  session_yaml_bytes: 1000000     # largest session.yaml read (at planning time), bytes
-
 zero_error:
   scenarios_file: data/zero_error_scenarios.yaml  # 2-D (Appendix A) and 3-D (Fig. 4-20..4-23) scenario tables
   max_error_2d_m: 1.0e-9          # acceptance bound on the 2-D zero-error intersection error, m
@@ -215,6 +212,12 @@ validation:                       # ingest + validate stages: what a usable log 
       mag_min_uT: 1.0             # so only near-zero readings (a dead sensor) are rejected, microtesla
     gps_static:                   # the phone lies still on the marker
       gps_max_speed_mps: 0.5      # a move faster than a slow drift (beyond the jitter allowance) is an outlier, m/s
+
+limits:                           # what one session's input may cost (docs/reliability.md "Limits"); over a limit, the session fails alone
+  log_max_bytes: 2000000000       # largest content of one log file after gzip decompression, checked while streaming, bytes
+  line_max_bytes: 4096            # longest line of a log, checked while streaming before any reader sees it, bytes
+  stage_timeout_min: 15.0         # wall-clock limit of a stage reading a session's raw input (ingest, validate; run in a child process), min
+  session_yaml_max_bytes: 1000000 # largest session.yaml read (when the workflow is planned), bytes
 
 calibration:                      # calibrate stage (report Section 4.1): per observer of every field test, and the calibration sessions
   resample_hz: null               # rate of the common acc/gyr/mag time grid, Hz; null = the accelerometer's median rate

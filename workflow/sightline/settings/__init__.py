@@ -56,7 +56,6 @@ class Config(Section):
         "Every tunable of the Sightline pipeline. Each section is owned by one stage family."
     )
     paths: Paths = setting(Paths, "", "folders and data files")
-    limits: Limits = setting(Limits, "", "the largest inputs a run reads")
     zero_error: ZeroError = setting(ZeroError, "", "zero-error validation of the geometry")
     studies: Studies = setting(Studies, "", "Monte Carlo studies of report Chapter 5")
     pose: Pose = setting(Pose, "", "per observer: GPS track joined with the orientation stream")
@@ -66,6 +65,7 @@ class Config(Section):
     )
     metrics: Metrics = setting(Metrics, "", "per session and summary: error statistics")
     validation: Validation = setting(Validation, "", "what a usable log is")
+    limits: Limits = setting(Limits, "", "what one session's input may cost")
     calibration: Calibration = setting(Calibration, "", "calibrate stage (report Section 4.1)")
     fusion: Fusion = setting(Fusion, "", "fuse stage: orientation per sample and pointing angles")
     benchmarks: Benchmarks = setting(Benchmarks, "", "the BROAD benchmark of the fusion methods")

@@ -1,9 +1,4 @@
-"""Settings of the input limits: how much of one input a run may read (issue #20).
-
-A single input (a ``session.yaml``, a log) fails alone when it is over one of these limits;
-the limits keep planning and each stage within bounded time and memory
-(docs/reliability.md, "Input limits").
-"""
+"""Settings of the limits on what one input may cost: bytes read, line length, stage time."""
 
 from __future__ import annotations
 
@@ -14,12 +9,35 @@ from sightline.settings.base import Section, setting
 
 @dataclass(frozen=True)
 class Limits(Section):
-    """``limits``: the largest input a run reads."""
+    """``limits``: bounds that keep one hostile or broken input from taking down the run."""
 
-    DESCRIPTION = "The largest inputs a run reads; an input over a limit fails its session alone."
-    session_yaml_bytes: int = setting(
+    DESCRIPTION = (
+        "Bounds on what one session's input may cost (docs/reliability.md, 'Limits'): an input "
+        "over a limit fails its session alone, with a message naming the file."
+    )
+    log_max_bytes: int = setting(
+        2_000_000_000,
+        "bytes",
+        "largest content of one log file, after gzip decompression (checked while streaming)",
+        minimum=1,
+    )
+    line_max_bytes: int = setting(
+        4096,
+        "bytes",
+        "longest line of a log (checked while streaming, before the reader sees the line)",
+        minimum=16,
+    )
+    stage_timeout_min: float = setting(
+        15.0,
+        "min",
+        "wall-clock limit of a stage that reads a session's raw input (ingest, validate), run "
+        "in a child process; a stage over it fails its session",
+        exclusiveMinimum=0,
+    )
+    session_yaml_max_bytes: int = setting(
         1_000_000,
         "bytes",
-        "largest session.yaml read; a larger one fails check_session (read at planning time)",
+        "largest session.yaml read (when the workflow is planned); a larger one fails "
+        "check_session",
         minimum=1,
     )
