@@ -22,9 +22,14 @@ RAW = config["paths"]["raw_dir"]
 INTER = config["paths"]["intermediate_dir"]
 REPORTS = config["paths"]["reports_dir"]
 CONFIG_SCHEMA = load_schema("config.schema.json")
+# a bad session.yaml or bad params: that session fails alone; each session.yaml is read
+# within the config's limit (a regular file inside its folder, no aliases, bounded nesting)
 SESSIONS = discover_sessions(
-    RAW, config, CONFIG_SCHEMA
-)  # bad params: that session fails alone
+    RAW,
+    config,
+    CONFIG_SCHEMA,
+    max_bytes=config["limits"]["session_yaml_max_bytes"],
+)
 # Provenance (sightline.records): config sections passed as params know which section they
 # are, and each session's jobs record its session.yaml, so that `sightline audit` can compare
 # a record with today's config and session files.

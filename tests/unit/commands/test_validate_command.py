@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -73,6 +74,22 @@ def test_bad_session_yaml_exits_1(session, capsys):
     (session / "session.yaml").write_text("kind: field_tset\n")
     assert main(["validate", str(session)]) == 1
     assert "key 'kind': expected one of" in capsys.readouterr().out
+
+
+def test_a_hostile_sibling_or_fifo_session_yaml_exits_1_at_once(session, capsys):
+    """A FIFO session.yaml is refused unopened; an alias bomb beside it costs nothing."""
+    bomb = session.parent / "bomb"
+    bomb.mkdir()
+    (bomb / "session.yaml").write_text(
+        "a: &a [x, x, x]\n" + "".join(f"{n}: &{n} [*{p}, *{p}, *{p}]\n" for p, n in zip("ab", "bc"))
+    )
+    assert main(["validate", str(session)]) == 0  # its sibling does not hold it up
+    assert main(["validate", str(bomb)]) == 1
+    assert "anchors and aliases" in capsys.readouterr().out
+    (session / "session.yaml").unlink()
+    os.mkfifo(session / "session.yaml")
+    assert main(["validate", str(session)]) == 1
+    assert "a FIFO (named pipe), not a regular file" in capsys.readouterr().out
 
 
 def test_early_checks_exit_1_naming_the_key(session, tmp_path, capsys, monkeypatch):

@@ -3,19 +3,24 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 import pytest
 import yaml
 from support import REPO_ROOT
 
-from sightline.errors import ConfigError
+from sightline.errors import ConfigError, SessionError
+from sightline.sessions import discovery
 from sightline.sessions.checks import calibration_reference, declination_problem
 from sightline.sessions.discovery import (
+    MAX_YAML_DEPTH,
     deep_merge,
     discover_sessions,
     load_schema,
     load_session,
+    read_bounded,
+    read_yaml,
     schema_errors,
     session_config,
 )
@@ -283,3 +288,212 @@ def test_calibration_reference_returns_the_usable_id(tmp_path):
     found = discover_sessions(tmp_path)
     assert calibration_reference(found, "raw", "t", "magnetometer") == ("mag_sweep_clean", None)
     assert calibration_reference(found, "raw", "t", "gps") == (None, None)
+
+
+# ---------------------------------------------------------------- hostile session.yaml files
+# Issue #20: each case below stopped or hung planning for every session before; each now
+# fails its session alone, quickly, naming the file and key.
+BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
+    f"{n}: &{n} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n"
+    for p, n in zip("abcdefgh", "bcdefghi", strict=True)
+)
+
+
+def error_of(raw: Path, name: str, text: str, **kw) -> str:
+    make(raw, name, text, **kw)
+    session = load_session(raw / name)
+    assert not session.ok
+    return session.error
+
+
+def test_an_alias_bomb_is_refused_without_expanding_it(tmp_path):
+    text = FIELD + BOMB.replace("a:", "zz:", 1)
+    error = error_of(tmp_path, "bomb", text)
+    assert str(tmp_path / "bomb" / "session.yaml") in error and "aliases" in error
+
+
+def test_an_anchor_alone_is_refused(tmp_path):
+    error = error_of(tmp_path, "anchor", FIELD.replace("pairing: elapsed", "pairing: &p elapsed"))
+    assert "anchors and aliases" in error and "line 17, column 10" in error
+
+
+@pytest.mark.parametrize("depth", [MAX_YAML_DEPTH + 1, 5000, 200_000])
+def test_deep_nesting_is_refused_without_recursion(tmp_path, depth):
+    text = FIELD + "description2: " + "[" * depth + "]" * depth + "\n"
+    error = error_of(tmp_path, f"deep{depth}", text)
+    assert f"nested deeper than {MAX_YAML_DEPTH} levels" in error or (
+        "not valid YAML: exceeded maximum nesting depth" in error  # libyaml's scanner: 1000
+    )
+
+
+def test_nesting_within_the_bound_is_read(tmp_path):
+    path = tmp_path / "ok.yaml"
+    inner = MAX_YAML_DEPTH - 1  # inside the top-level mapping
+    path.write_text("a: " + "[" * inner + "]" * inner + "\n")
+    value = read_yaml(path)["a"]
+    for _ in range(inner - 1):
+        (value,) = value
+    assert value == []
+
+
+def test_an_impossible_date_names_the_key(tmp_path):
+    error = error_of(tmp_path, "date", FIELD.replace("2018-08-20", "2018-02-30"))
+    assert "key 'date'" in error and "'2018-02-30' is not a calendar date" in error
+
+
+def test_a_date_stays_the_text_as_written(tmp_path):
+    make_calibrations(tmp_path)
+    make(tmp_path, "t90", FIELD)
+    assert load_session(tmp_path / "t90").spec["date"] == "2018-08-20"
+
+
+def test_a_value_that_cannot_be_built_names_its_key_and_line(tmp_path):
+    text = FIELD.replace("clock_offset_s: 0", "clock_offset_s: !!float abc")
+    error = error_of(tmp_path, "tag", text)
+    assert "key 'observers.A.clock_offset_s'" in error and "line 12, column 21" in error
+    assert "'abc'" in error
+
+
+def test_integer_observer_ids_name_the_key(tmp_path):
+    text = FIELD.replace("  A:\n", "  1:\n").replace("  B:\n", "  2:\n")
+    error = error_of(tmp_path, "ints", text)
+    assert "key 'observers.1': a key must be text, got the int 1" in error
+
+
+def test_mixed_integer_and_letter_ids_do_not_break_sorting(tmp_path):
+    error = error_of(tmp_path, "mixed", FIELD.replace("  A:\n", "  1:\n"))
+    assert "key 'observers.1'" in error
+
+
+def test_an_id_ending_in_a_newline_is_refused(tmp_path):
+    error = error_of(tmp_path, "nl", FIELD.replace("  A:\n", '  "A\\n":\n'))
+    assert "key 'observers.A\n'" in error and "is not an id" in error
+    text = FIELD.replace("magnetometer: mag_sweep_clean", 'magnetometer: "mag_sweep_clean\\n"')
+    assert "key 'calibration.magnetometer'" in error_of(tmp_path, "nl2", text)
+
+
+def test_a_folder_name_ending_in_a_newline_is_refused(tmp_path):
+    make(tmp_path, "bad\n", FIELD)
+    assert "must use only letters" in load_session(tmp_path / "bad\n").error
+
+
+def test_a_fifo_session_yaml_is_never_opened(tmp_path):
+    folder = tmp_path / "fifo"
+    folder.mkdir()
+    os.mkfifo(folder / "session.yaml")
+    found = discover_sessions(tmp_path)
+    assert "a FIFO (named pipe), not a regular file" in found["fifo"].error
+
+
+def test_a_link_to_a_device_or_outside_the_folder_is_refused(tmp_path):
+    folder = tmp_path / "zero"
+    folder.mkdir()
+    (folder / "session.yaml").symlink_to("/dev/zero")
+    error = discover_sessions(tmp_path)["zero"].error
+    assert "a symbolic link to /dev/zero, outside its folder" in error
+    with pytest.raises(SessionError, match="a character device, not a regular file"):
+        read_bounded(Path("/dev/zero"), 100)
+
+
+def test_a_link_inside_the_folder_is_followed(tmp_path):
+    make_calibrations(tmp_path)
+    folder = make(tmp_path, "t90", "")
+    (folder / "real.yaml").write_text(FIELD)
+    (folder / "session.yaml").unlink()
+    (folder / "session.yaml").symlink_to("real.yaml")
+    assert load_session(folder).ok
+
+
+def test_a_session_folder_linked_from_outside_raw_is_refused(tmp_path):
+    outside = make(tmp_path / "elsewhere", "t90", FIELD)
+    raw = tmp_path / "raw"
+    make_calibrations(raw)
+    (raw / "t90").symlink_to(outside)
+    error = discover_sessions(raw)["t90"].error
+    assert "session folder: a symbolic link to" in error and "outside its folder" in error
+    assert discover_sessions(raw)["mag_sweep_clean"].ok
+
+
+def test_a_session_yaml_over_the_size_limit_is_refused(tmp_path, config):
+    make_calibrations(tmp_path)
+    make(tmp_path, "big", FIELD + "#" * 2000 + "\n")
+    error = load_session(tmp_path / "big", max_bytes=1000).error
+    assert "over the limit of 1000 bytes (limits.session_yaml_max_bytes" in error
+    config["limits"]["session_yaml_max_bytes"] = 1000
+    found = discover_sessions(tmp_path, config, load_schema("config.schema.json"))
+    assert "limits.session_yaml_max_bytes" in found["big"].error
+    assert found["mag_sweep_clean"].ok
+    assert discover_sessions(tmp_path)["big"].ok  # the default limit: 1 MB
+
+
+def test_a_file_growing_past_the_limit_is_cut_off(tmp_path, monkeypatch):
+    path = tmp_path / "grows.yaml"
+    path.write_text("a: 1\n" * 100)
+    real_lstat = os.lstat
+    monkeypatch.setattr(
+        discovery.os,
+        "lstat",
+        lambda p: os.stat_result((*real_lstat(p)[:6], 10, *real_lstat(p)[7:])),
+    )
+    with pytest.raises(SessionError, match="larger than the limit of 100 bytes"):
+        read_bounded(path, 100)
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (("lat: 42.4890544777778, lon: -71.8867415611111", "lat: .nan, lon: .nan"), "target.lat"),
+        (("pairing: elapsed", "pairing_tolerance_s: .nan"), "pairing_tolerance_s"),
+        (("gap_threshold_s: 1.0", "gap_threshold_s: .inf"), "params.validation.gap_threshold_s"),
+        (("window_s: [5, 65]", "window_s: [5, .inf]"), "window_s[1]"),
+    ],
+)
+def test_nan_and_infinities_name_the_key(tmp_path, edit, key):
+    error = error_of(tmp_path, "nan", FIELD.replace(*edit))
+    assert f"key '{key}': expected a finite number" in error
+
+
+def test_a_fifo_log_or_a_log_linked_outside_fails_the_check(tmp_path):
+    folder = make(tmp_path, "fifo", FIELD, logs=("B.txt",))
+    os.mkfifo(folder / "A.txt")
+    error = load_session(folder).error
+    assert "key 'observers.A.log'" in error and "a FIFO (named pipe)" in error
+    secret = tmp_path / "secret.txt"
+    secret.write_text("private\n")
+    folder = make(tmp_path, "link", FIELD, logs=("B.txt",))
+    (folder / "A.txt").symlink_to(secret)
+    error = load_session(folder).error
+    assert "key 'observers.A.log'" in error and "outside its folder" in error
+
+
+def test_an_unforeseen_exception_fails_that_session_alone(tmp_path, config, monkeypatch):
+    make_calibrations(tmp_path)
+    make(tmp_path, "t90", FIELD)
+    make(tmp_path, "t91", FIELD)
+
+    def boom(sessions, raw_dir, session, fallback):
+        if session == "t91":
+            raise TypeError("unforeseen")
+        return []
+
+    monkeypatch.setattr(discovery, "early_problems", boom)
+    found = discover_sessions(tmp_path, config, load_schema("config.schema.json"))
+    assert found["t90"].ok
+    assert found["t91"].error.endswith("session.yaml: cannot be checked: TypeError: unforeseen")
+
+
+def test_not_valid_yaml_names_line_and_column(tmp_path):
+    error = error_of(tmp_path, "syntax", "kind: [field_test\n")
+    assert "line 2, column 1: not valid YAML" in error
+
+
+def test_not_utf8_is_named(tmp_path):
+    folder = tmp_path / "latin"
+    folder.mkdir()
+    (folder / "session.yaml").write_bytes(b"kind: caf\xe9\n")
+    assert "cannot be read as UTF-8" in load_session(folder).error
+
+
+def test_python_tags_are_refused(tmp_path):
+    error = error_of(tmp_path, "py", FIELD + "x: !!python/name:os.system\n")
+    assert "key 'x'" in error and "could not determine a constructor" in error

@@ -30,7 +30,13 @@ import yaml
 from sightline.errors import ConfigError, SessionError, SightlineError
 from sightline.io import read_log
 from sightline.sessions import create
-from sightline.sessions.discovery import SESSION_ID, load_schema, load_session, schema_errors
+from sightline.sessions.discovery import (
+    SESSION_ID,
+    dump_session_yaml,
+    load_schema,
+    load_session,
+    schema_errors,
+)
 from sightline.settings.validation import Validation
 from sightline.validation.observer import validate_observer
 
@@ -278,9 +284,7 @@ def write(folder: Path, observers: list[Observer], spec: dict[str, Any]) -> list
             shutil.copy2(o.source, dest)
         written.append(dest)
     path = folder / "session.yaml"
-    path.write_text(
-        HEADER + yaml.safe_dump(spec, sort_keys=False, default_flow_style=None, width=100)
-    )
+    path.write_text(HEADER + dump_session_yaml(spec))
     written.append(path)
     return written
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Mapping
 from pathlib import Path
@@ -189,7 +190,7 @@ def _targets(
     path: Path, args: argparse.Namespace, config: dict[str, Any] | None, base: Validation
 ) -> list[tuple[str, Any]]:
     """``[(label, report or error message)]`` for one PATH (``base``: the config's limits)."""
-    if (path / "session.yaml").is_file():
+    if os.path.lexists(path / "session.yaml"):  # a FIFO or a link too: refused, never opened
         session = checked_session(path, config)
         if not session.ok:
             return [(str(path / "session.yaml"), session.error)]

@@ -11,7 +11,9 @@ from __future__ import annotations
 import copy
 import datetime
 import json
+import os
 import re
+import stat
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cache
@@ -23,10 +25,14 @@ import yaml
 
 from sightline.errors import ConfigError, SessionError
 from sightline.sessions.checks import early_problems
+from sightline.settings.checks import non_finite, non_text_keys
 from sightline.settings.fusion import Fusion
+from sightline.settings.limits import Limits
 
 SCHEMA_DIR = Path(__file__).resolve().parents[2] / "schemas"
-SESSION_ID = re.compile(r"^[A-Za-z0-9_-]+$")
+#: A session or observer id, from its first character to its last (``\Z``: Python's ``$``
+#: also matches before a final newline)
+SESSION_ID = re.compile(r"\A[A-Za-z0-9_-]+\Z")
 CALIBRATION_KINDS = ("magnetometer_sweep", "gyro_stationary", "gps_static")
 #: Characters a log path may not hold: Snakemake reads ``<name>`` (path variables) and
 #: ``{name}`` (wildcards) in a file path, and such a name would stop the whole workflow.
@@ -116,37 +122,225 @@ def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
     return [_describe(e) for e in errors]
 
 
-def _plain(value: Any) -> Any:
-    """YAML dates (``date: 2018-08-20`` unquoted) as ISO strings, recursively."""
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_plain(v) for v in value]
-    if isinstance(value, (datetime.date, datetime.datetime)):
-        return value.isoformat()
-    return value
+#: Deepest nesting of mappings and lists a ``session.yaml`` may have (the schema needs 4).
+MAX_YAML_DEPTH = 32
+#: Name of the config key of the size limit, as named in messages.
+SIZE_LIMIT_KEY = "limits.session_yaml_max_bytes"
 
 
-def read_yaml(path: Path) -> Any:
-    """Parse a YAML file; a syntax error names the file, line and column."""
+class SessionYamlLoader(YAML_LOADER):  # type: ignore[misc,valid-type]
+    """The safe loader, with timestamps kept as text and construction errors marked.
+
+    A YAML date (``date: 2018-08-20`` unquoted) stays the string as written, so an impossible
+    one (``2018-02-30``) is a schema-level problem of key ``date`` instead of a ``ValueError``;
+    any other value that cannot be built (``!!float abc``) becomes a ``ConstructorError`` at
+    its line and column.
+    """
+
+    def construct_object(self, node: yaml.Node, deep: bool = False) -> Any:
+        try:
+            return super().construct_object(node, deep=deep)
+        except yaml.YAMLError:
+            raise
+        except Exception as exc:  # noqa: BLE001 (every error of one value names it)
+            value = f" {node.value[:80]!r}" if isinstance(node, yaml.ScalarNode) else ""
+            problem = f"{node.tag} value{value} cannot be read: {str(exc)[:200]}"
+            raise yaml.constructor.ConstructorError(None, None, problem, node.start_mark) from exc
+
+
+SessionYamlLoader.add_constructor(
+    "tag:yaml.org,2002:timestamp", yaml.constructor.SafeConstructor.construct_yaml_str
+)
+
+
+class _NoAliasDumper(yaml.SafeDumper):
+    """A safe dumper that writes a value used twice out twice (no ``&id001`` anchors)."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        return True
+
+
+def dump_session_yaml(spec: Mapping[str, Any]) -> str:
+    """``spec`` as ``session.yaml`` text that :func:`read_yaml` accepts (no anchors/aliases)."""
+    return yaml.dump(
+        dict(spec), Dumper=_NoAliasDumper, sort_keys=False, default_flow_style=None, width=100
+    )
+
+
+def _file_kind(mode: int) -> str:
+    for test, name in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def resolved_inside(path: Path, folder: Path, what: str) -> Path:
+    """``path`` with its symbolic links resolved; ``SessionError`` when it leaves ``folder``.
+
+    ``folder`` is resolved too; ``what`` names the path in the message (``session.yaml``,
+    ``key 'observers.A.log'``).
+    """
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        real = path.resolve(strict=True)
+        inside = folder.resolve(strict=True)
+    except FileNotFoundError as exc:
+        raise SessionError(f"{path}: {what}: does not exist") from exc
+    except (OSError, RuntimeError) as exc:  # a symlink loop, a permission error
+        raise SessionError(f"{path}: {what}: cannot be resolved: {exc}") from exc
+    if real != inside and inside not in real.parents:
+        raise SessionError(
+            f"{path}: {what}: a symbolic link to {real}, outside its folder {inside}; copy the "
+            "file into the folder instead"
+        )
+    return real
+
+
+def read_bounded(path: Path, max_bytes: int, folder: Path | None = None) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``; ``SessionError`` otherwise.
+
+    Checked before anything is opened: a symbolic link must resolve inside ``folder`` (when
+    given), and the file must be a regular file (a FIFO or a device is never opened, so it
+    cannot block or stream without end) no larger than ``max_bytes``. At most
+    ``max_bytes + 1`` bytes are read, so a file that grows meanwhile is still refused.
+    """
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError as exc:
+        raise SessionError(f"{path}: does not exist") from exc
+    except OSError as exc:
+        raise SessionError(f"{path}: cannot be read: {exc}") from exc
+    real = path
+    if stat.S_ISLNK(st.st_mode):
+        real = resolved_inside(path, folder if folder is not None else path.parent, path.name)
+        st = os.stat(real)
+    if not stat.S_ISREG(st.st_mode):
+        raise SessionError(f"{path}: {_file_kind(st.st_mode)}, not a regular file; not read")
+    too_big = (
+        f"{path}: larger than the limit of {max_bytes} bytes ({SIZE_LIMIT_KEY} in "
+        "config/config.yaml); not read"
+    )
+    if st.st_size > max_bytes:
+        raise SessionError(too_big.replace("larger than", f"{st.st_size} bytes, over"))
+    flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0)
+    try:
+        fd = os.open(real, flags)
+    except OSError as exc:
+        raise SessionError(f"{path}: cannot be read: {exc}") from exc
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):  # replaced between the checks
+            raise SessionError(f"{path}: not a regular file; not read")
+        chunks, left = [], max_bytes + 1
+        while left > 0:
+            chunk = os.read(fd, min(left, 1 << 16))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            left -= len(chunk)
+    except OSError as exc:
+        raise SessionError(f"{path}: cannot be read: {exc}") from exc
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    if len(data) > max_bytes:
+        raise SessionError(too_big)
+    return data
+
+
+def _yaml_problem(path: Path, exc: yaml.YAMLError) -> SessionError:
+    mark = getattr(exc, "problem_mark", None)
+    where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
+    problem = getattr(exc, "problem", None) or str(exc)
+    return SessionError(f"{path}:{where} not valid YAML: {problem}")
+
+
+def check_yaml_events(path: Path, text: str, max_depth: int = MAX_YAML_DEPTH) -> None:
+    """Refuse anchors and aliases, and nesting deeper than ``max_depth``, before composing.
+
+    The event stream is read without building anything, so a "billion laughs" document
+    (aliases of aliases) or a file of ten thousand ``[`` costs its own size and nothing more.
+    """
+    depth = 0
+    for event in yaml.parse(text, Loader=YAML_LOADER):
+        mark = event.start_mark
+        at = f"{path}: line {mark.line + 1}, column {mark.column + 1}"
+        if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
+            raise SessionError(
+                f"{at}: YAML anchors and aliases (&name, *name) are not accepted in a "
+                "session.yaml; write the values out"
+            )
+        if isinstance(event, yaml.CollectionStartEvent):
+            depth += 1
+            if depth > max_depth:
+                raise SessionError(
+                    f"{at}: nested deeper than {max_depth} levels of mappings and lists; "
+                    "a session.yaml needs 4"
+                )
+        elif isinstance(event, yaml.CollectionEndEvent):
+            depth -= 1
+
+
+def _key_of_mark(root: yaml.Node | None, mark: Any) -> str | None:
+    """The key path of the node that starts at ``mark`` in the composed ``root``, or None."""
+    stack: list[tuple[str, yaml.Node]] = [("", root)] if root is not None else []
+    while stack:
+        where, node = stack.pop()
+        if node.start_mark.index == mark.index and where:
+            return where
+        if isinstance(node, yaml.MappingNode):
+            for k, v in node.value:
+                name = k.value if isinstance(k, yaml.ScalarNode) else "?"
+                stack.append((f"{where}.{name}" if where else str(name), v))
+        elif isinstance(node, yaml.SequenceNode):
+            stack.extend((f"{where}[{i}]", v) for i, v in enumerate(node.value))
+    return None
+
+
+def read_yaml(path: Path, max_bytes: int | None = None, folder: Path | None = None) -> Any:
+    """Parse a ``session.yaml`` safely; every problem is a ``SessionError`` naming the file.
+
+    Read with :func:`read_bounded` (a regular file of at most ``max_bytes``, default the
+    ``limits.session_yaml_max_bytes`` default; a symbolic link must stay inside ``folder``),
+    checked by :func:`check_yaml_events` (no anchors or aliases, bounded nesting), and built
+    by :class:`SessionYamlLoader` (dates as text). A syntax error names the line and column;
+    a value that cannot be built names its key, line and column.
+    """
+    limit = Limits().session_yaml_max_bytes if max_bytes is None else int(max_bytes)
+    data = read_bounded(path, limit, folder)
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise SessionError(f"{path}: cannot be read as UTF-8 text: {exc}") from exc
+    root = None
     try:
-        return _plain(yaml.load(text, Loader=YAML_LOADER))  # noqa: S506 (a safe loader)
+        check_yaml_events(path, text)
+        loader = SessionYamlLoader(text)
+        try:
+            root = loader.get_single_node()
+            return loader.construct_document(root) if root is not None else None
+        finally:
+            loader.dispose()
+    except yaml.constructor.ConstructorError as exc:
+        mark = exc.problem_mark
+        key = _key_of_mark(root, mark) if mark is not None else None
+        named = f" key '{key}':" if key else ""
+        where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
+        raise SessionError(f"{path}:{where}{named} {exc.problem}") from exc
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc)
-        raise SessionError(f"{path}:{where}: not valid YAML: {problem}") from exc
+        raise _yaml_problem(path, exc) from exc
 
 
 def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> dict[str, Any]:
     """Validate a parsed ``session.yaml`` and the files it names; raise ``SessionError``."""
     if not isinstance(spec, dict):
         raise SessionError(f"{path}: expected a mapping of keys (kind, observers, ...)")
-    problems = schema_errors(spec, schema)
+    problems = non_text_keys(spec) or non_finite(spec)  # a schema lets both through
+    problems = problems or schema_errors(spec, schema) or id_problems(spec)
     if problems:
         raise SessionError(f"{path}: " + "; ".join(problems))
     folder = path.parent
@@ -163,13 +357,22 @@ def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> d
                 "Snakemake reads as placeholders in a path; rename the file"
             )
         target = folder / rel
-        if not target.exists():
+        if not os.path.lexists(target):
             raise SessionError(f"{path}: key '{key}': log file {target} does not exist")
-        if target.is_dir() and spec_format(spec, key) not in (None, "csv"):
+        mode = os.stat(resolved_inside(target, folder, f"key '{key}'")).st_mode
+        if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+            raise SessionError(
+                f"{path}: key '{key}': log file {target} is {_file_kind(mode)}, not a regular "
+                "file or a folder of stream files; not read"
+            )
+        if stat.S_ISDIR(mode) and spec_format(spec, key) not in (None, "csv"):
             raise SessionError(
                 f"{path}: key '{key}': {target} is a folder; only the csv format has one file "
                 "per stream in a folder"
             )
+    date = spec.get("date")
+    if date is not None and not _calendar_date(date):
+        raise SessionError(f"{path}: key 'date': {date!r} is not a calendar date (YYYY-MM-DD)")
     window = spec.get("window_s")
     if window is not None and not window[0] < window[1]:
         raise SessionError(
@@ -184,6 +387,31 @@ def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> d
     return spec
 
 
+def _calendar_date(text: str) -> bool:
+    if not re.fullmatch(r"[0-9]{4}-[0-9]{2}-[0-9]{2}", text):
+        return False
+    try:
+        datetime.date.fromisoformat(text)
+    except ValueError:
+        return False
+    return True
+
+
+def id_problems(spec: Mapping[str, Any]) -> list[str]:
+    """Observer and session ids of a schema-valid spec that are not ids (matched whole).
+
+    The schema's patterns are matched by ``re.search``, where ``$`` also matches before a
+    final newline; an id must match :data:`SESSION_ID` from its first character to its last.
+    """
+    named = [(f"observers.{o}", o) for o in spec.get("observers") or {}]
+    named += [(f"calibration.{k}", v) for k, v in (spec.get("calibration") or {}).items()]
+    return [
+        f"key '{key}': {value!r} is not an id (only letters, digits, _ and -)"
+        for key, value in named
+        if not SESSION_ID.fullmatch(value)
+    ]
+
+
 def spec_format(spec: Mapping[str, Any], log_key: str) -> str | None:
     """The ``format:`` beside the ``log:`` named by ``log_key`` (``observers.A.log`` | ``log``)."""
     if log_key == "log":
@@ -192,23 +420,54 @@ def spec_format(spec: Mapping[str, Any], log_key: str) -> str | None:
     return spec["observers"][observer].get("format")
 
 
-def load_session(folder: Path, schema: Mapping[str, Any] | None = None) -> Session:
-    """Load one session folder; never raises, the error is kept on the ``Session``."""
+def load_session(
+    folder: Path,
+    schema: Mapping[str, Any] | None = None,
+    max_bytes: int | None = None,
+    within: Path | None = None,
+) -> Session:
+    """Load one session folder; never raises, the error is kept on the ``Session``.
+
+    ``max_bytes``: the size limit of its ``session.yaml`` (:func:`read_yaml`); ``within``:
+    the folder (``raw/``) a symbolic link of the session folder must resolve inside. Any
+    exception while reading or checking the file becomes the session's error, naming it.
+    """
     folder = Path(folder)
     path = folder / "session.yaml"
-    if not SESSION_ID.match(folder.name):
+    if not SESSION_ID.fullmatch(folder.name):
         return Session(
             folder.name,
             folder,
-            error=f"{folder}: session id '{folder.name}' must use only letters, digits, _ and -",
+            error=f"{folder}: session id {folder.name!r} must use only letters, digits, _ and -",
         )
     try:
+        if within is not None and folder.is_symlink():
+            resolved_inside(folder, within, "session folder")
         spec = validate_session_spec(
-            path, read_yaml(path), schema or load_schema("session.schema.yaml")
+            path,
+            read_yaml(path, max_bytes, folder),
+            schema or load_schema("session.schema.yaml"),
         )
     except SessionError as exc:
         return Session(folder.name, folder, error=str(exc))
+    except Exception as exc:  # noqa: BLE001 (one session's file must never stop the others)
+        return Session(folder.name, folder, error=unexpected(path, exc))
     return Session(folder.name, folder, spec=spec)
+
+
+def unexpected(path: Path, exc: BaseException) -> str:
+    """The message of an exception none of the checks foresaw, naming the file."""
+    return f"{path}: cannot be checked: {type(exc).__name__}: {exc}"
+
+
+def session_folders(raw_dir: Path) -> list[Path]:
+    """Folders of ``raw_dir`` holding a ``session.yaml`` entry (of any file type), sorted.
+
+    The entry is not opened here (a FIFO or a link to a device is refused by :func:`read_yaml`).
+    """
+    return sorted(
+        p for p in raw_dir.iterdir() if p.is_dir() and os.path.lexists(p / "session.yaml")
+    )
 
 
 def discover_sessions(
@@ -216,9 +475,13 @@ def discover_sessions(
     config: Mapping[str, Any] | None = None,
     config_schema: Mapping[str, Any] | None = None,
     early_checks: bool = True,
+    max_bytes: int | None = None,
 ) -> dict[str, Session]:
     """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted.
 
+    Each ``session.yaml`` is read within ``max_bytes`` (default: the config's
+    ``limits.session_yaml_max_bytes``, else its built-in default), and a session folder that
+    is a symbolic link must resolve inside ``raw_dir``.
     With ``config`` and ``config_schema``, a session whose ``params:`` override makes the
     config invalid is returned with that error too (so that it fails alone, like a malformed
     ``session.yaml``, instead of stopping the DAG when its parameters are first needed).
@@ -231,9 +494,13 @@ def discover_sessions(
     raw_dir = Path(raw_dir)
     if not raw_dir.is_dir():
         return {}
+    if max_bytes is None:
+        max_bytes = ((config or {}).get("limits") or {}).get("session_yaml_max_bytes")
     schema = load_schema("session.schema.yaml")
-    found = sorted(p.parent for p in raw_dir.glob("*/session.yaml"))
-    sessions = {folder.name: load_session(folder, schema) for folder in found}
+    sessions = {
+        folder.name: load_session(folder, schema, max_bytes, raw_dir)
+        for folder in session_folders(raw_dir)
+    }
     if config is not None and config_schema is not None:
         for sid, session in sessions.items():
             if not session.ok:
@@ -242,6 +509,9 @@ def discover_sessions(
                 session_config(config, session, config_schema)
             except ConfigError as exc:
                 sessions[sid] = Session(session.id, session.folder, session.spec, str(exc))
+            except Exception as exc:  # noqa: BLE001 (that session fails alone)
+                error = unexpected(session.folder / "session.yaml", exc)
+                sessions[sid] = Session(session.id, session.folder, session.spec, error)
     if not early_checks:
         return sessions
     return with_early_problems(sessions, raw_dir, config, config_schema)
@@ -274,8 +544,11 @@ def with_early_problems(
     for sid, session in sessions.items():
         if not session.ok or (only is not None and sid != only):
             continue
-        fallback = declination_fallback(session, config, config_schema)
-        problems = early_problems(sessions, raw_dir, sid, fallback)
+        try:
+            fallback = declination_fallback(session, config, config_schema)
+            problems = early_problems(sessions, raw_dir, sid, fallback)
+        except Exception as exc:  # noqa: BLE001 (that session fails alone)
+            problems = [unexpected(session.folder / "session.yaml", exc)]
         if problems:
             out[sid] = Session(session.id, session.folder, session.spec, "; ".join(problems))
     return out
@@ -315,7 +588,7 @@ def session_config(
             "change the run's input limits; set them in config/config.yaml"
         )
     merged = deep_merge(config, override)
-    problems = schema_errors(merged, config_schema)
+    problems = non_finite(override, "params") or schema_errors(merged, config_schema)
     if problems:
         raise ConfigError(
             f"{session.folder / 'session.yaml'}: key 'params' makes the config invalid: "

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import NDArray
 
 from sightline import geodesy
@@ -25,6 +24,7 @@ from sightline import quaternion as quat
 from sightline.intersect import intersect_ls
 from sightline.magnetic import earth_field
 from sightline.provenance import write_json
+from sightline.sessions.discovery import dump_session_yaml
 from sightline.simulate import motion as mo
 from sightline.simulate import sensors as se
 from sightline.simulate.scenario import STREAMS, distance_m, recording_params
@@ -396,7 +396,7 @@ def simulate_session(
     header = HEADER.format(
         scenario=Path(scenario_path).as_posix() if scenario_path else "a scenario"
     )
-    text = header + yaml.safe_dump(spec, sort_keys=False, default_flow_style=None, width=100)
+    text = header + dump_session_yaml(spec)
     (outdir / "session.yaml").write_text(text)
     payload = {
         "session": scenario["session"],
