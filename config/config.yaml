@@ -217,6 +217,7 @@ limits:                           # what one session's input may cost (docs/reli
   log_max_bytes: 2000000000       # largest content of one log file after gzip decompression, checked while streaming, bytes
   line_max_bytes: 4096            # longest line of a log, checked while streaming before any reader sees it, bytes
   stage_timeout_min: 15.0         # wall-clock limit of a stage reading a session's raw input (ingest, validate; run in a child process), min
+  session_yaml_max_bytes: 1000000 # largest session.yaml read (when the workflow is planned), bytes
 
 calibration:                      # calibrate stage (report Section 4.1): per observer of every field test, and the calibration sessions
   resample_hz: null               # rate of the common acc/gyr/mag time grid, Hz; null = the accelerometer's median rate

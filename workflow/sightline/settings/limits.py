@@ -34,3 +34,10 @@ class Limits(Section):
         "in a child process; a stage over it fails its session",
         exclusiveMinimum=0,
     )
+    session_yaml_max_bytes: int = setting(
+        1_000_000,
+        "bytes",
+        "largest session.yaml read (when the workflow is planned); a larger one fails "
+        "check_session",
+        minimum=1,
+    )
