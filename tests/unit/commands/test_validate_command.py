@@ -81,7 +81,8 @@ def test_a_hostile_sibling_or_fifo_session_yaml_exits_1_at_once(session, capsys)
     bomb = session.parent / "bomb"
     bomb.mkdir()
     (bomb / "session.yaml").write_text(
-        "a: &a [x, x, x]\n" + "".join(f"{n}: &{n} [*{p}, *{p}, *{p}]\n" for p, n in zip("ab", "bc"))
+        "a: &a [x, x, x]\n"
+        + "".join(f"{n}: &{n} [*{p}, *{p}, *{p}]\n" for p, n in zip("ab", "bc", strict=True))
     )
     assert main(["validate", str(session)]) == 0  # its sibling does not hold it up
     assert main(["validate", str(bomb)]) == 1
