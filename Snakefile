@@ -1,7 +1,11 @@
 # Sightline: raw smartphone logs -> validated streams -> calibration -> orientation fusion ->
 # poses -> paired lines of sight -> intersections -> error tables and reports.
 # Stage rules live in workflow/rules/*.smk; they stay thin and call the `sightline` package.
+import json
+
 from snakemake.utils import min_version, validate
+
+from sightline.settings.checks import checked_config
 
 min_version("9.0")
 
@@ -9,6 +13,10 @@ min_version("9.0")
 configfile: "config/config.yaml"
 
 
+# --config gives nested values as text ("validation={gap_threshold_s: 0.5}"): read them as the
+# schema expects; NaN, infinities and type errors stop here, naming the key
+with open("workflow/schemas/config.schema.json", encoding="utf-8") as _schema:
+    config.update(checked_config(config, json.load(_schema)))
 validate(config, "workflow/schemas/config.schema.json")
 
 

@@ -160,6 +160,9 @@ def test_config_validation_section_is_used_and_checked(tmp_path, capsys):
     cfg.write_text("validation:\n  min_sample: {acc: 1}\n")
     assert main(["validate", "--config", str(cfg), str(SF / "no_gyro.txt")]) == 2
     assert "unknown key(s) ['min_sample']" in capsys.readouterr().err
+    cfg.write_text("validation:\n  gap_threshold_s: .nan\n")
+    assert main(["validate", "--config", str(cfg), str(SF / "no_gyro.txt")]) == 2
+    assert "key 'validation.gap_threshold_s': expected a finite number" in capsys.readouterr().err
 
 
 def test_json_output(capsys):

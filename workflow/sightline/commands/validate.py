@@ -32,6 +32,7 @@ from sightline.sessions.discovery import (
     session_config,
     with_early_problems,
 )
+from sightline.settings.checks import non_finite
 from sightline.settings.validation import Validation
 from sightline.validation.observer import validate_observer
 from sightline.validation.report import summary_tables
@@ -78,6 +79,9 @@ def _load_config(path: Path | None) -> dict[str, Any] | None:
     data = yaml.safe_load(path.read_text())
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a mapping")
+    problems = non_finite(data)
+    if problems:
+        raise ConfigError(f"{path}: " + "; ".join(problems))
     return data
 
 

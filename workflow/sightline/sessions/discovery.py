@@ -20,12 +20,11 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
-import jsonschema
 import yaml
 
 from sightline.errors import ConfigError, SessionError
 from sightline.sessions.checks import early_problems
-from sightline.settings.checks import non_finite, non_text_keys
+from sightline.settings.checks import non_finite, non_text_keys, schema_errors
 from sightline.settings.fusion import Fusion
 from sightline.settings.limits import Limits
 
@@ -90,36 +89,6 @@ def load_schema(name: str) -> dict[str, Any]:
     if name.endswith(".json"):
         return json.loads(text)
     return yaml.load(text, Loader=YAML_LOADER)  # noqa: S506 (a safe loader)
-
-
-def _key_path(error: jsonschema.ValidationError) -> str:
-    parts = [str(p) for p in error.absolute_path]
-    return ".".join(parts) if parts else "<top level>"
-
-
-def _describe(error: jsonschema.ValidationError) -> str:
-    """One line: which key, what was expected, what was found."""
-    if error.validator == "additionalProperties":
-        allowed = sorted(error.schema.get("properties", {}))
-        extra = sorted(set(error.instance) - set(allowed))
-        return (
-            f"key '{_key_path(error)}': unknown key(s) {extra}; allowed keys are {allowed}"
-            if allowed
-            else f"key '{_key_path(error)}': {error.message}"
-        )
-    if error.validator == "enum":
-        return (
-            f"key '{_key_path(error)}': expected one of {error.validator_value}, "
-            f"got {error.instance!r}"
-        )
-    return f"key '{_key_path(error)}': {error.message}"
-
-
-def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
-    """All schema violations of ``instance``, each as 'key ...: expected ...'."""
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(instance), key=lambda e: list(map(str, e.path)))
-    return [_describe(e) for e in errors]
 
 
 #: Deepest nesting of mappings and lists a ``session.yaml`` may have (the schema needs 4).

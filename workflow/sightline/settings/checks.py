@@ -1,15 +1,22 @@
-"""Checks of loaded values that a JSON schema cannot make: text keys and finite numbers.
+"""Checks of loaded values, beyond the JSON schema: text keys, finite numbers, ``--config``.
 
 A JSON schema accepts ``nan`` and ``inf`` as numbers, and its ``propertyNames`` patterns let a
-non-text key (YAML ``1:``) through; these walks find them and name the key. Nothing heavy is
+non-text key (YAML ``1:``) through; these walks find them and name the key. Snakemake passes a
+nested ``--config`` value (``validation={gap_threshold_s: 0.5}``) with every scalar as a
+string; :func:`checked_config` reads such strings as the schema expects. Nothing heavy is
 imported: planning uses them.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from typing import Any
+
+import jsonschema
+import yaml
+
+from sightline.errors import ConfigError
 
 
 def walk(value: Any, where: str = "") -> Iterator[tuple[str, Any, Any]]:
@@ -51,3 +58,125 @@ def non_finite(value: Any, where: str = "") -> list[str]:
         for path, v in found
         if isinstance(v, float) and not math.isfinite(v)
     ]
+
+
+def _key_path(error: jsonschema.ValidationError) -> str:
+    parts = [str(p) for p in error.absolute_path]
+    return ".".join(parts) if parts else "<top level>"
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    """One line: which key, what was expected, what was found."""
+    if error.validator == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed))
+        return (
+            f"key '{_key_path(error)}': unknown key(s) {extra}; allowed keys are {allowed}"
+            if allowed
+            else f"key '{_key_path(error)}': {error.message}"
+        )
+    if error.validator == "enum":
+        return (
+            f"key '{_key_path(error)}': expected one of {error.validator_value}, "
+            f"got {error.instance!r}"
+        )
+    return f"key '{_key_path(error)}': {error.message}"
+
+
+def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
+    """All schema violations of ``instance``, each as 'key ...: expected ...'."""
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(instance), key=lambda e: list(map(str, e.path)))
+    return [_describe(e) for e in errors]
+
+
+# ----------------------------------------------------------------- --config overrides
+_JSON_TYPES: dict[str, Any] = {
+    "number": lambda v: isinstance(v, int | float) and not isinstance(v, bool),
+    "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
+    "boolean": lambda v: isinstance(v, bool),
+    "null": lambda v: v is None,
+    "array": lambda v: isinstance(v, list),
+    "object": lambda v: isinstance(v, dict),
+    "string": lambda v: isinstance(v, str),
+}
+
+
+def _types(schema: Mapping[str, Any]) -> list[str]:
+    t = schema.get("type", [])
+    return [t] if isinstance(t, str) else list(t)
+
+
+def _fits(value: Any, schema: Mapping[str, Any]) -> bool:
+    """Whether ``value`` has a type the schema allows (ranges are left to the schema)."""
+    if "oneOf" in schema:
+        return any(_fits(value, alt) for alt in schema["oneOf"])
+    if "enum" in schema:
+        return value in schema["enum"]
+    types = _types(schema)
+    return not types or any(_JSON_TYPES[t](value) for t in types)
+
+
+def _expected(schema: Mapping[str, Any]) -> str:
+    if "oneOf" in schema:
+        return " or ".join(_expected(alt) for alt in schema["oneOf"])
+    if "enum" in schema:
+        return "one of " + ", ".join(map(repr, schema["enum"]))
+    return " or ".join(_types(schema)) or "a value"
+
+
+def _number(text: str, schema: Mapping[str, Any]) -> int | float | None:
+    """``text`` as an integer or number where the schema takes one (``1e-1`` too), or None."""
+    for sample, parse in ((0, int), (0.5, float)):
+        if _fits(sample, schema):
+            try:
+                return parse(text)
+            except ValueError:
+                pass
+    return None
+
+
+def _from_text(value: Any, schema: Mapping[str, Any], where: str, problems: list[str]) -> Any:
+    """``value`` with strings standing for numbers, booleans, null read as the schema says."""
+    if isinstance(value, dict):
+        props = schema.get("properties", {})
+        return {
+            k: _from_text(v, props[k], f"{where}.{k}", problems) if k in props else v
+            for k, v in value.items()
+        }
+    if isinstance(value, list):
+        items = schema.get("items")
+        if not isinstance(items, Mapping):
+            return value
+        return [_from_text(v, items, f"{where}[{i}]", problems) for i, v in enumerate(value)]
+    if not isinstance(value, str) or _fits(value, schema):
+        return value
+    parsed = _number(value, schema)
+    if parsed is None:
+        try:
+            parsed = yaml.safe_load(value) if len(value) < 1000 else value
+        except yaml.YAMLError:
+            parsed = value
+    if not _fits(parsed, schema):
+        problems.append(f"{where}: expected {_expected(schema)}, got {value!r}")
+        return value
+    return _from_text(parsed, schema, where, problems)
+
+
+def checked_config(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict[str, Any]:
+    """``config`` as the pipeline uses it: ``--config`` text read as numbers, then checked.
+
+    Strings where the schema expects a number, an integer, a boolean or null (Snakemake's
+    ``--config`` gives every nested scalar as text) are read as YAML scalars; then NaN and
+    infinities, and every schema violation, raise one ``ConfigError`` naming each key
+    (``validation.gap_threshold_s: expected number, got 'abc'``).
+    """
+    problems: list[str] = []
+    props = schema.get("properties", {})
+    out = {
+        k: _from_text(v, props[k], k, problems) if k in props else v for k, v in config.items()
+    }
+    problems += non_finite(out) or ([] if problems else schema_errors(out, schema))
+    if problems:
+        raise ConfigError("config/config.yaml (with --config): " + "; ".join(problems))
+    return out
