@@ -26,6 +26,10 @@ rule ingest:
         runtime=dag.runtime_min(5, 0.5),
     params:
         format=lambda w: SESSIONS[w.session].observer_spec(w.observer).get("format"),
+        # bounds on reading (config.yaml, not the session's params:), and the session folder
+        # that no log may leave through a symbolic link
+        limits=config["limits"],
+        root=lambda w: str(SESSIONS[w.session].folder),
         code=code_of("sightline.adapters.io:run_ingest"),
     run:
         run_stage(rule, input, output, params, wildcards, log, threads)

@@ -26,6 +26,7 @@ rule validate:
         runtime=dag.runtime_min(5, 0.5),
     params:
         validation=lambda w: session_params(w.session, "validation"),
+        limits=config["limits"],
         session=lambda w: dag.validation_info(SESSIONS[w.session]),
         code=code_of("sightline.adapters.validation:run_validate"),
     run:

@@ -9,17 +9,22 @@ from __future__ import annotations
 from pathlib import Path
 
 from sightline.adapters.common import param, stage_log
-from sightline.io import read_log
+from sightline.io import ReadLimits, read_log
 from sightline.layout import STREAMS, log_files
 from sightline.provenance import write_json, write_parquet
 
 
 def run_ingest(input, output, params, wildcards, log) -> None:
-    """Rule ``ingest``: read the observer's raw log into canonical stream tables."""
+    """Rule ``ingest``: read the observer's raw log into canonical stream tables.
+
+    ``params.limits`` (the config section ``limits``) bounds the reading; ``params.root`` is
+    the session folder, out of which no log is read.
+    """
     with stage_log(log, "ingest") as logger:
         raw = Path(param(input, "log"))
         fmt = param(params, "format")
-        parsed = read_log(raw, fmt)
+        limits = ReadLimits.from_config(param(params, "limits", None))
+        parsed = read_log(raw, fmt, limits, root=param(params, "root", None))
         inputs = log_files(raw)
         rec = {"format": fmt}
         for s in STREAMS:

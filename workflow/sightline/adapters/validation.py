@@ -17,6 +17,7 @@ import polars as pl
 from sightline.adapters.common import param, stage_log
 from sightline.errors import LogError
 from sightline.io.canonical import STREAMS
+from sightline.io.lines import ReadLimits
 from sightline.provenance import write_json, write_parquet
 from sightline.report.tables import write_csv, write_html_page
 from sightline.settings.validation import Validation
@@ -51,6 +52,7 @@ def run_validate(input, output, params, wildcards, log) -> None:
             sess.get("kind", "field_test"),
             sess.get("window_s"),
             str(raw),
+            ReadLimits.from_config(param(params, "limits", None)),
         )
         report = {**result.report, "session": wildcards.session, "observer": wildcards.observer}
         for row in summary_tables(report)["streams"].iter_rows(named=True):

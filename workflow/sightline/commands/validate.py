@@ -23,7 +23,7 @@ from typing import Any, TextIO
 import yaml
 
 from sightline.errors import ConfigError, SightlineError
-from sightline.io import FORMATS, read_log
+from sightline.io import FORMATS, ReadLimits, read_log
 from sightline.sessions.discovery import (
     Session,
     discover_sessions,
@@ -139,15 +139,27 @@ def check_log(
     kind: str,
     window: Any,
     limits: Validation,
+    read_limits: ReadLimits | None = None,
+    root: Path | None = None,
 ) -> dict[str, Any]:
     """Read and validate one log; a ``SightlineError`` becomes an unusable report.
 
-    ``limits`` is the config section ``validation`` (:class:`Validation`).
+    ``limits`` is the config section ``validation`` (:class:`Validation`); ``read_limits``
+    the bounds of the section ``limits`` (:class:`ReadLimits`); ``root`` the session folder
+    the log must lie in (links resolved).
     """
     try:
-        parsed = read_log(path, fmt)
+        parsed = read_log(path, fmt, read_limits, root)
         result = validate_observer(
-            parsed.streams, parsed.unread, parsed.info, path, limits, kind, window, str(path)
+            parsed.streams,
+            parsed.unread,
+            parsed.info,
+            path,
+            limits,
+            kind,
+            window,
+            str(path),
+            read_limits,
         )
     except SightlineError as exc:
         return {"source": str(path), "usable": False, "problems": [str(exc)], "error": True}
@@ -189,6 +201,7 @@ def _targets(
     path: Path, args: argparse.Namespace, config: dict[str, Any] | None, base: Validation
 ) -> list[tuple[str, Any]]:
     """``[(label, report or error message)]`` for one PATH (``base``: the config's limits)."""
+    bounds = ReadLimits.from_config((config or {}).get("limits"))
     if (path / "session.yaml").is_file():
         session = checked_session(path, config)
         if not session.ok:
@@ -206,10 +219,12 @@ def _targets(
                 session.kind,
                 session.spec.get("window_s"),
                 limits,
+                bounds,
+                session.folder,
             )
             out.append((f"{session.id}/{o}", report))
         return out
-    return [(str(path), check_log(path, args.format, args.kind, args.window, base))]
+    return [(str(path), check_log(path, args.format, args.kind, args.window, base, bounds))]
 
 
 def run(args: argparse.Namespace) -> int:

@@ -16,19 +16,25 @@ from sightline.io.canonical import STREAMS, ParsedLog
 from sightline.io.csvlog import read_csv_log
 from sightline.io.detect import FORMATS, detect_format
 from sightline.io.gnsslogger import read_gnsslogger
-from sightline.io.lines import check_text
+from sightline.io.lines import ReadLimits, check_text, inside, regular_file
 from sightline.io.sensorfusion import read_sensorfusion
+from sightline.layout import stream_files
 
-READERS: dict[str, Callable[[Path], ParsedLog]] = {
+READERS: dict[str, Callable[[Path, ReadLimits | None], ParsedLog]] = {
     "sensorfusion": read_sensorfusion,
     "gnsslogger": read_gnsslogger,
     "csv": read_csv_log,
 }
 
-__all__ = ["FORMATS", "READERS", "ParsedLog", "detect_format", "read_log"]
+__all__ = ["FORMATS", "READERS", "ParsedLog", "ReadLimits", "detect_format", "read_log"]
 
 
-def read_log(path: str | Path, fmt: str | None = None) -> ParsedLog:
+def read_log(
+    path: str | Path,
+    fmt: str | None = None,
+    limits: ReadLimits | None = None,
+    root: str | Path | None = None,
+) -> ParsedLog:
     """Read one log into canonical streams.
 
     Parameters
@@ -37,6 +43,11 @@ def read_log(path: str | Path, fmt: str | None = None) -> ParsedLog:
         Log file (plain or gzip) or, for the per-stream CSV layout, a folder.
     fmt : {"sensorfusion", "gnsslogger", "csv"}, optional
         The format stated in ``session.yaml``; detected from the content when None.
+    limits : ReadLimits, optional
+        Bounds on reading each file (content size, line length); default the defaults.
+    root : path, optional
+        The session folder: a log (or a stream file) that, its links resolved, lies outside
+        it is refused before it is opened.
 
     Returns
     -------
@@ -45,16 +56,22 @@ def read_log(path: str | Path, fmt: str | None = None) -> ParsedLog:
     Raises
     ------
     LogError
-        Missing, empty, binary or unrecognised file; a given format the content contradicts;
-        a log from which no sample at all could be read. The message names the file.
+        Missing, empty, binary or unrecognised file; not a regular file (a FIFO, a device),
+        outside ``root``, over a limit; a given format the content contradicts; a log from
+        which no sample at all could be read. The message names the file (and the line).
     """
     path = Path(path)
     if fmt is not None and fmt not in FORMATS:
         raise LogError(f"{path}: unknown format {fmt!r}; expected one of {list(FORMATS)}")
+    if root is not None and not inside(path, root):
+        regular_file(path, root)  # raises: outside the session folder
     if not path.exists():
         raise LogError(f"{path}: log file does not exist")
-    if not path.is_dir():
-        check_text(path)
+    if path.is_dir():
+        for file in stream_files(path).values():
+            regular_file(file, root)
+    else:
+        check_text(path, root)
     try:
         detected, evidence = detect_format(path)
     except LogError:
@@ -67,7 +84,7 @@ def read_log(path: str | Path, fmt: str | None = None) -> ParsedLog:
             f"fix 'format:' in session.yaml or remove it to detect the format"
         )
     use = fmt or detected
-    parsed = READERS[use](path)
+    parsed = READERS[use](path, limits)
     parsed.info["format_given"] = fmt
     parsed.info["format_detected"] = detected
     parsed.info["detection_evidence"] = evidence

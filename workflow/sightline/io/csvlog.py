@@ -44,7 +44,7 @@ from sightline.io.canonical import (
     empty_rejected,
     rejected_frame,
 )
-from sightline.io.lines import plain_text, scan_lines
+from sightline.io.lines import ReadLimits, plain_text, scan_lines
 from sightline.layout import stream_files
 
 TIME_UNITS: dict[str, float] = {"t_s": 1.0, "t_ms": 1e-3, "t_us": 1e-6, "t_ns": 1e-9}
@@ -69,9 +69,9 @@ def _header(lines: pl.LazyFrame) -> tuple[int, list[str]] | None:
     return int(df["line"][0]), [c.strip() for c in df["text"][0].split(",")]
 
 
-def read_header(path: str | Path) -> tuple[int, list[str]] | None:
+def read_header(path: str | Path, limits: ReadLimits | None = None) -> tuple[int, list[str]] | None:
     """``(line number, column names)`` of the header line, or None when there is none."""
-    with plain_text(path) as p:
+    with plain_text(path, limits) as p:
         return _header(scan_lines(p))
 
 
@@ -180,10 +180,10 @@ def _stream_frames(good: pl.DataFrame, stream: str | None) -> dict[str, pl.DataF
 
 
 def _parse_file(
-    path: Path, stream: str | None
+    path: Path, stream: str | None, limits: ReadLimits | None
 ) -> tuple[dict[str, pl.DataFrame], pl.DataFrame, dict[str, Any]]:
     """Parse one CSV file; ``stream`` fixed (per-stream file) or None (long file)."""
-    with parsing.log_lines(path) as log:
+    with parsing.log_lines(path, limits) as log:
         layout = _layout(path, log.lines, stream)
         n_lines, n_comments = log.count()
         columns = ["line", "stream", "t", *ALL_VALUES]
@@ -204,8 +204,10 @@ def _parse_file(
     return _stream_frames(good, stream), rejected_frame(bad), info
 
 
-def read_csv_log(path: str | Path) -> ParsedLog:
+def read_csv_log(path: str | Path, limits: ReadLimits | None = None) -> ParsedLog:
     """Read a CSV log: one long file, or a folder with one file per stream.
+
+    ``limits`` bounds the reading of each file (:class:`sightline.io.lines.ReadLimits`).
 
     Returns
     -------
@@ -225,7 +227,7 @@ def read_csv_log(path: str | Path) -> ParsedLog:
         infos = {}
         units = set()
         for s, file in files.items():
-            got, rej, info = _parse_file(file, s)
+            got, rej, info = _parse_file(file, s, limits)
             streams[s] = got[s]
             rejected.append(rej)
             infos[s] = info
@@ -237,7 +239,7 @@ def read_csv_log(path: str | Path) -> ParsedLog:
         lines = sum(i["lines"] for i in infos.values())
         extra = {"stream_files": {s: str(f) for s, f in files.items()}, "file_info": infos}
     else:
-        streams, rej, info = _parse_file(path, None)
+        streams, rej, info = _parse_file(path, None, limits)
         rejected = [rej]
         unit = TIME_UNITS[info["time_column"]]
         sources = {s: f"stream={s} rows" for s in STREAMS if streams[s].height}

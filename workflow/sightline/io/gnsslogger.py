@@ -40,6 +40,7 @@ from sightline import quaternion
 from sightline.errors import LogError
 from sightline.io import parsing
 from sightline.io.canonical import REQUIRED_VALUES, STREAMS, ParsedLog, conform, rejected_frame
+from sightline.io.lines import ReadLimits
 
 TIME_UNIT_S = 1e-3
 
@@ -277,7 +278,7 @@ def _streams(good: pl.DataFrame, counts: dict[str, int]) -> tuple[dict, dict[str
     return streams, sources
 
 
-def read_gnsslogger(path: str | Path) -> ParsedLog:
+def read_gnsslogger(path: str | Path, limits: ReadLimits | None = None) -> ParsedLog:
     """Read an Android GnssLogger log (plain or gzip) into canonical streams.
 
     Parameters
@@ -285,6 +286,8 @@ def read_gnsslogger(path: str | Path) -> ParsedLog:
     path : path
         The log; never modified. Its header lines (``# Type,col,...``) are read first: they
         name the columns of every record type (see the module's description).
+    limits : ReadLimits, optional
+        Bounds on reading it (:class:`sightline.io.lines.ReadLimits`; default the defaults).
 
     Returns
     -------
@@ -293,7 +296,7 @@ def read_gnsslogger(path: str | Path) -> ParsedLog:
         lines, and counts (``info``: record types, header columns used, sources).
     """
     path = Path(path)
-    with parsing.log_lines(path) as log:
+    with parsing.log_lines(path, limits) as log:
         header_rows = (
             log.lines.filter(pl.col("text").str.starts_with("#"))
             .select("text")

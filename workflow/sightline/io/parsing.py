@@ -17,7 +17,7 @@ from typing import Any
 import polars as pl
 
 from sightline.io.canonical import STREAMS, ParsedLog, add_time, empty_stream
-from sightline.io.lines import check_text, ends_with_newline, plain_text, scan_lines
+from sightline.io.lines import ReadLimits, check_text, ends_with_newline, plain_text, scan_lines
 
 #: a record type or tag as the formats write them (a word)
 TAG_PATTERN = r"^[A-Za-z][A-Za-z0-9_]*$"
@@ -66,10 +66,11 @@ class LogLines:
 
 
 @contextmanager
-def log_lines(path: str | Path) -> Iterator[LogLines]:
-    """The numbered lines of a text log (plain or gzip), after :func:`check_text`."""
+def log_lines(path: str | Path, limits: ReadLimits | None = None) -> Iterator[LogLines]:
+    """The numbered lines of a text log (plain or gzip), after :func:`check_text`, within
+    ``limits`` (:func:`sightline.io.lines.plain_text`)."""
     check_text(path)
-    with plain_text(path) as p:
+    with plain_text(path, limits) as p:
         yield LogLines(p, scan_lines(p))
 
 

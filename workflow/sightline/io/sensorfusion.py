@@ -35,6 +35,7 @@ from sightline.io.canonical import (
     conform,
     rejected_frame,
 )
+from sightline.io.lines import ReadLimits
 
 #: tag -> (stream, number of values)
 CANONICAL_TAGS: dict[str, tuple[str, int]] = {
@@ -159,13 +160,15 @@ def _other_time_bases(rows: pl.DataFrame) -> dict[str, dict[str, int]]:
     }
 
 
-def read_sensorfusion(path: str | Path) -> ParsedLog:
+def read_sensorfusion(path: str | Path, limits: ReadLimits | None = None) -> ParsedLog:
     """Read a Sensor Fusion log (plain or gzip) into canonical streams.
 
     Parameters
     ----------
     path : path
         The log; never modified.
+    limits : ReadLimits, optional
+        Bounds on reading it (:class:`sightline.io.lines.ReadLimits`; default the defaults).
 
     Returns
     -------
@@ -174,7 +177,7 @@ def read_sensorfusion(path: str | Path) -> ParsedLog:
         the rejected lines, and counts (``info``).
     """
     path = Path(path)
-    with parsing.log_lines(path) as log:
+    with parsing.log_lines(path, limits) as log:
         n_lines, _ = log.count(comments=False)
         rows = log.rows(_parsed(log.lines))
     # lazy selections of the parsed rows: no full copy of the accepted rows is made

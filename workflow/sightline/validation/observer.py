@@ -14,13 +14,19 @@ from typing import Any
 import polars as pl
 
 from sightline.io.canonical import REJECTED_SCHEMA
-from sightline.io.lines import fetch_lines
+from sightline.io.lines import ReadLimits, fetch_lines
 from sightline.settings.validation import Validation
 from sightline.validation.streams import merge_rejected, validate_streams
 
 
-def fill_text(rejected: pl.DataFrame, raw: str | Path, info: Mapping[str, Any]) -> pl.DataFrame:
-    """Fill the empty ``text`` of rejected rows from the raw log (per-stream files for CSV)."""
+def fill_text(
+    rejected: pl.DataFrame,
+    raw: str | Path,
+    info: Mapping[str, Any],
+    read_limits: ReadLimits | None = None,
+) -> pl.DataFrame:
+    """Fill the empty ``text`` of rejected rows from the raw log (per-stream files for CSV),
+    read within ``read_limits`` (:class:`sightline.io.lines.ReadLimits`)."""
     need = rejected.filter(pl.col("text") == "")
     if need.height == 0:
         return rejected
@@ -29,7 +35,7 @@ def fill_text(rejected: pl.DataFrame, raw: str | Path, info: Mapping[str, Any]) 
     for stream, group in need.group_by("stream"):
         stream = stream[0]
         source = files.get(stream, raw)
-        texts = fetch_lines(source, group["line"].to_list())
+        texts = fetch_lines(source, group["line"].to_list(), read_limits)
         parts.append(
             group.with_columns(
                 pl.col("line")
@@ -51,15 +57,18 @@ def validate_observer(
     kind: str,
     window_s: Any,
     source: str,
+    read_limits: ReadLimits | None = None,
 ):
     """Validate one observer's streams; return the result with ``rejected`` complete.
 
     ``limits`` is the config section ``validation`` (:class:`Validation`, before the session
     kind's overrides, which :func:`validate_streams` applies); the other arguments are those
-    of :func:`validate_streams`, plus the reader's ``unread`` lines and the ``raw`` log.
+    of :func:`validate_streams`, plus the reader's ``unread`` lines and the ``raw`` log (read
+    again within ``read_limits`` for the text of rejected rows).
     """
     result = validate_streams(streams, info, limits, kind=kind, window_s=window_s, source=source)
-    result.rejected = fill_text(merge_rejected(unread, result.rejected), raw, info)
+    rejected = merge_rejected(unread, result.rejected)
+    result.rejected = fill_text(rejected, raw, info, read_limits)
     reader_counts = {f"dropped:{k}": v for k, v in info.get("unread_by_reason", {}).items()}
     merged = dict(result.report["rejected_by_reason"])
     for k, v in reader_counts.items():
