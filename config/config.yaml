@@ -305,3 +305,20 @@ benchmarks:                       # reports/benchmarks/{broad,phone}.{csv,html,p
     vqf_online: true                # VQF online filter, bool
     imufusion: true                 # imufusion AHRS, bool
     phone_own: true                 # smartphone benchmark: the phone's own orientation as logged, bool
+
+planning:                         # plans of field tests: raw/<name>/plan.yaml -> reports/plans/<name>/ (docs/planning.md)
+  scatter:                        # expected epoch scatter of the heading about a session's mean, per plan conditions.holding
+    hand_held:                    # measured: scripts/fit_plan_scatter.py on the smartphone benchmark's undisturbed hand-held aiming trials (AR, Phoning; 3 trials), back-camera azimuth error less the trial mean, fusion.method smoother; median over trials
+      sigma_deg: 0.69             # standard deviation of the heading noise (trials 0.66, 0.69, 0.97), deg
+      correlation_s: 4.3          # integrated correlation time, var(mean over T) = sigma^2 2 tau / T, by 20 s batch means (trials 1.2, 4.3, 4.8), s
+    tripod:                       # NOT measured (the benchmark has no tripod trial; the bundled tripod tests are simulated): assumed, a third of the hand-held noise with the same correlation
+      sigma_deg: 0.23             # standard deviation of the heading noise, deg
+      correlation_s: 4.3          # integrated correlation time, s
+  resolution_m: 10.0              # grid spacing of the search when the plan gives none, m
+  refine_cells: 5                 # the best cells of the grid refined, each on a grid 10 times finer over its neighbours, count
+  best_placements: 3              # placements listed in the table (the best, then the next distinct ones), count
+  max_grid_points: 1000000        # largest search grid (a plan asking for more fails, naming resolution_m), count
+  min_range_m: 2.0                # candidate placements closer to the target than this are left out, m
+  area_samples: 9                 # target points of an area the search scores each placement on (its worst); the table reports the worst and median over 20 times as many, count
+  duration_s: 60.0                # recording length when the plan's conditions give none, s
+  contour_levels_m: [2.0, 3.0, 5.0, 7.5, 10.0, 15.0, 20.0, 30.0, 50.0, 75.0, 100.0, 150.0, 200.0]  # predicted 95 % semi-major axes drawn as contours (those inside the map's range), m

@@ -34,8 +34,9 @@ PATH_PLACEHOLDER_CHARS = "<>{}"
 
 
 @dataclass(frozen=True)
-class Session:
-    """A discovered session: its id, folder, parsed ``session.yaml`` and any error."""
+class Found:
+    """A folder found under ``raw/``: its id (the folder's name), folder, parsed spec file
+    and any error (the message names the file and key)."""
 
     id: str
     folder: Path
@@ -45,6 +46,11 @@ class Session:
     @property
     def ok(self) -> bool:
         return self.error is None
+
+
+@dataclass(frozen=True)
+class Session(Found):
+    """A discovered session: its id, folder, parsed ``session.yaml`` and any error."""
 
     @property
     def kind(self) -> str | None:
@@ -313,3 +319,93 @@ def session_config(
             + "; ".join(problems)
         )
     return merged
+
+
+# --------------------------------------------------------------------------------- plans
+#: The file that makes a folder under ``raw/`` a plan (:mod:`sightline.plans`).
+PLAN_FILE = "plan.yaml"
+
+
+@dataclass(frozen=True)
+class PlanFile(Found):
+    """A discovered plan (``raw/<id>/plan.yaml``); with an error, a failed plan."""
+
+
+def validate_plan_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate a parsed ``plan.yaml`` (schema ``plan.schema.yaml`` and the checks a schema
+    cannot state); raise ``SessionError`` naming the file and key."""
+    if not isinstance(spec, dict):
+        raise SessionError(f"{path}: expected a mapping of keys (target, free_observers, ...)")
+    problems = schema_errors(spec, schema)
+    if problems:
+        raise SessionError(f"{path}: " + "; ".join(problems))
+    free = spec["free_observers"]
+    fixed = sorted(spec.get("fixed_observers") or {})
+    if len(fixed) + free["count"] < 2:
+        raise SessionError(
+            f"{path}: key 'free_observers.count': {free['count']} free and {len(fixed)} fixed "
+            "observer(s); a fix needs at least two observers"
+        )
+    names = free.get("names")
+    if names is not None and len(names) != free["count"]:
+        raise SessionError(
+            f"{path}: key 'free_observers.names': {len(names)} name(s) for count {free['count']}"
+        )
+    if names is not None and set(names) & set(fixed):
+        raise SessionError(
+            f"{path}: key 'free_observers.names': {sorted(set(names) & set(fixed))} "
+            "also name fixed observers"
+        )
+    region = free["region"]
+    ring = region.get("ring")
+    if ring is not None and ring["min_range_m"] > ring["max_range_m"]:
+        raise SessionError(
+            f"{path}: key 'free_observers.region.ring': min_range_m {ring['min_range_m']} is "
+            f"above max_range_m {ring['max_range_m']}"
+        )
+    box = region.get("box")
+    if box is not None and not (box["south"] < box["north"] and box["west"] < box["east"]):
+        raise SessionError(
+            f"{path}: key 'free_observers.region.box': expected south < north and west < east"
+        )
+    for key, poly in (
+        ("target.polygon", spec["target"].get("polygon")),
+        ("free_observers.region.polygon", region.get("polygon")),
+    ):
+        if poly is None:
+            continue
+        for i, ring_ in enumerate(poly["coordinates"]):
+            if list(ring_[0][:2]) != list(ring_[-1][:2]):
+                raise SessionError(
+                    f"{path}: key '{key}.coordinates.{i}': a linear ring must end where it "
+                    "starts (RFC 7946 3.1.6)"
+                )
+    return spec
+
+
+def load_plan(folder: Path, schema: Mapping[str, Any] | None = None) -> PlanFile:
+    """Load one plan folder's ``plan.yaml``; never raises, the error is kept on the plan."""
+    folder = Path(folder)
+    if not SESSION_ID.match(folder.name):
+        return PlanFile(
+            folder.name,
+            folder,
+            error=f"{folder}: plan id '{folder.name}' must use only letters, digits, _ and -",
+        )
+    path = folder / PLAN_FILE
+    try:
+        spec = validate_plan_spec(path, read_yaml(path), schema or load_schema("plan.schema.yaml"))
+    except SessionError as exc:
+        return PlanFile(folder.name, folder, error=str(exc))
+    return PlanFile(folder.name, folder, spec=spec)
+
+
+def discover_plans(raw_dir: str | Path) -> dict[str, PlanFile]:
+    """Every plan under ``raw_dir`` (folders holding ``plan.yaml``), keyed by id, sorted; read
+    as session files are (:func:`read_yaml`) and validated at parse time, light."""
+    raw_dir = Path(raw_dir)
+    if not raw_dir.is_dir():
+        return {}
+    schema = load_schema("plan.schema.yaml")
+    found = sorted(p.parent for p in raw_dir.glob(f"*/{PLAN_FILE}"))
+    return {folder.name: load_plan(folder, schema) for folder in found}

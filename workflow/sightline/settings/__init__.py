@@ -17,6 +17,7 @@ from sightline.settings.base import Section, section_schema, setting
 from sightline.settings.calibration import Calibration
 from sightline.settings.field import Intersection, Metrics, Pairing, Pose
 from sightline.settings.fusion import Benchmarks, Fusion
+from sightline.settings.planning import Planning
 from sightline.settings.studies import Studies, ZeroError
 from sightline.settings.validation import Validation
 
@@ -67,6 +68,7 @@ class Config(Section):
     calibration: Calibration = setting(Calibration, "", "calibrate stage (report Section 4.1)")
     fusion: Fusion = setting(Fusion, "", "fuse stage: orientation per sample and pointing angles")
     benchmarks: Benchmarks = setting(Benchmarks, "", "the BROAD benchmark of the fusion methods")
+    planning: Planning = setting(Planning, "", "plans of field tests: where observers should stand")
 
 
 def config_schema() -> dict[str, Any]:
