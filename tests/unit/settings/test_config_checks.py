@@ -60,7 +60,9 @@ def test_nested_numbers_from_the_command_line_are_read_as_numbers(config):
 
 
 def test_lists_and_booleans_from_the_command_line(config):
-    merged = overridden(config, "fusion={smoother: {smooth: false}}", "benchmarks={pointing_axis: [0, 0, 1]}")
+    merged = overridden(
+        config, "fusion={smoother: {smooth: false}}", "benchmarks={pointing_axis: [0, 0, 1]}"
+    )
     out = checked_config(merged, SCHEMA)
     assert out["fusion"]["smoother"]["smooth"] is False
     assert out["benchmarks"]["pointing_axis"] == [0, 0, 1]
@@ -116,22 +118,17 @@ def test_walks_name_keys_and_positions():
     assert len(non_finite(deep)) == 1
 
 
-def test_snakemake_planning_takes_a_nested_override_and_names_a_bad_key(tmp_path):
+def plan(*config_entries: str) -> subprocess.CompletedProcess:
+    """A dry run of the workflow in the repository with ``--config ENTRY...``."""
     cmd = [sys.executable, "-m", "snakemake", "-n", "--cores", "1", "-q", "--config"]
-    ok = subprocess.run(
-        [*cmd, "validation={gap_threshold_s: 0.5}"],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
+    return subprocess.run(
+        [*cmd, *config_entries], cwd=REPO_ROOT, capture_output=True, text=True, timeout=120
     )
+
+
+def test_snakemake_planning_takes_a_nested_override_and_names_a_bad_key():
+    ok = plan("validation={gap_threshold_s: 0.5}")
     assert ok.returncode == 0, ok.stderr[-2000:]
-    bad = subprocess.run(
-        [*cmd, "validation={gap_threshold_s: abc}"],
-        cwd=REPO_ROOT,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    bad = plan("validation={gap_threshold_s: abc}")
     assert bad.returncode != 0
     assert "validation.gap_threshold_s: expected number, got 'abc'" in bad.stdout + bad.stderr

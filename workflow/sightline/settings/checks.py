@@ -173,9 +173,7 @@ def checked_config(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict
     """
     problems: list[str] = []
     props = schema.get("properties", {})
-    out = {
-        k: _from_text(v, props[k], k, problems) if k in props else v for k, v in config.items()
-    }
+    out = {k: _from_text(v, props[k], k, problems) if k in props else v for k, v in config.items()}
     problems += non_finite(out) or ([] if problems else schema_errors(out, schema))
     if problems:
         raise ConfigError("config/config.yaml (with --config): " + "; ".join(problems))
