@@ -2,6 +2,7 @@
 # Every rule's run: block is run_stage(...) and its params include code=code_of(adapter):
 # the adapter is imported when the job runs, its code fingerprint is a param (code edits rerun
 # exactly the stages that run the edited module) and per-session failures become records.
+import os
 from pathlib import Path
 
 # Planning is light: at parse time the rule files import only these modules (session
@@ -30,6 +31,12 @@ SESSIONS = discover_sessions(
     CONFIG_SCHEMA,
     max_bytes=config["limits"]["session_yaml_max_bytes"],
 )
+# A job that failed for a reason of the machine (a full disk, an I/O error) left a retry note
+# and failed in Snakemake's terms; `sightline run` then finishes the run in a second pass
+# (environment variable SIGHTLINE_RETRY_PASS) without those sessions, which the summary and
+# the index list as retried; the next run tries them again (docs/reliability.md).
+RETRIED = dag.retried_sessions(SESSIONS) if os.environ.get(dag.RETRY_PASS) else {}
+SESSIONS = {**SESSIONS, **RETRIED}
 # Provenance (sightline.records): config sections passed as params know which section they
 # are, and each session's jobs record its session.yaml, so that `sightline audit` can compare
 # a record with today's config and session files.

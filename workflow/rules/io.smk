@@ -29,6 +29,8 @@ rule ingest:
         # bounds on reading (config.yaml, not the session's params:), and the session folder
         # that no log may leave through a symbolic link
         limits=config["limits"],
+        # run in a child process with this time limit (sightline.adapters.contained)
+        timeout_min=config["limits"]["stage_timeout_min"],
         root=lambda w: str(SESSIONS[w.session].folder),
         code=code_of("sightline.adapters.io:run_ingest"),
     run:

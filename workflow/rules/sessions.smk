@@ -24,4 +24,9 @@ rule check_session:
 
 
 # session.json of every session; validation.json of every observer of every valid session
-TARGETS.append(lambda: dag.session_targets(SESSIONS, INTER, SESSION_ID))
+# (not of a session left out of this pass to be retried: common.smk, RETRIED)
+TARGETS.append(
+    lambda: dag.session_targets(
+        {s: v for s, v in SESSIONS.items() if s not in RETRIED}, INTER, SESSION_ID
+    )
+)

@@ -27,6 +27,8 @@ rule validate:
     params:
         validation=lambda w: session_params(w.session, "validation"),
         limits=config["limits"],
+        # run in a child process with this time limit (sightline.adapters.contained)
+        timeout_min=config["limits"]["stage_timeout_min"],
         session=lambda w: dag.validation_info(SESSIONS[w.session]),
         code=code_of("sightline.adapters.validation:run_validate"),
     run:

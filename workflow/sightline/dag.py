@@ -88,6 +88,28 @@ def log_inputs(path: str | Path) -> list[str]:
     return [str(p) for p in log_files(path)] if path.is_dir() else []
 
 
+# ------------------------------------------------------------------------------- retries
+#: set by ``sightline run`` for the pass that finishes a run after a failure of the machine
+RETRY_PASS = "SIGHTLINE_RETRY_PASS"
+
+
+def retried_sessions(sessions: Mapping[str, Any], folder: str | Path = ".") -> dict[str, Any]:
+    """``{id: session}`` of the sessions with a retry note (a job of theirs failed for a reason
+    of the machine: :func:`sightline.failures.write_retry`), each marked failed with the note's
+    message, so that the pass that finishes the run (``sightline run``) leaves them out and
+    the summary and index say they are retried; the next run tries them again."""
+    import dataclasses
+
+    from sightline.failures import RETRY_PREFIX, retry_notes
+
+    notes = retry_notes(folder)
+    return {
+        sid: dataclasses.replace(sessions[sid], error=RETRY_PREFIX + message)
+        for sid, message in notes.items()
+        if sid in sessions and sessions[sid].ok
+    }
+
+
 # ----------------------------------------------------------------------------- validation
 def validation_info(session: Any) -> dict[str, Any]:
     """The ``session.yaml`` values validation reads: kind and window."""

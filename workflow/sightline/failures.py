@@ -204,3 +204,60 @@ def failure_lines(summary_csv: str | Path) -> list[str]:
         f"FAILED session {f['session']} at stage {f['failed_stage']}: {f['error']}"
         for f in failed_sessions(summary_csv)
     ]
+
+
+# Failures of the machine (a full disk, an I/O error) are not results: the job fails in
+# Snakemake's terms and leaves a retry note here, which `sightline run` reads to finish the run
+# without that session (its summary row says it is retried) and clears before the next run.
+RETRY_DIR = Path(".snakemake") / "sightline-retry"
+#: how the message of a session left out for a retry starts (then ``<stage>: <error>``)
+RETRY_PREFIX = "not finished, retried by the next run: "
+
+
+def retried_stage(error: str) -> tuple[str, str] | None:
+    """``(stage, error)`` of a session's message that says it is retried, else None."""
+    if not error.startswith(RETRY_PREFIX):
+        return None
+    stage, _, rest = error[len(RETRY_PREFIX) :].partition(": ")
+    return stage, error
+
+
+def write_retry(
+    session: str, stage: str, error: str, outputs: Iterable[str], folder: str | Path = "."
+) -> Path | None:
+    """Note that ``stage`` of ``session`` failed for a reason of the machine (None when even
+    the note cannot be written)."""
+    import hashlib
+
+    outputs = sorted(str(p) for p in outputs)
+    key = hashlib.sha256("\n".join([session, stage, *outputs]).encode()).hexdigest()[:16]
+    path = Path(folder) / RETRY_DIR / f"{session}.{stage}.{key}.json"
+    note = {"session": session, "stage": stage, "error": error, "outputs": outputs}
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(note, indent=2, sort_keys=True) + "\n")
+    except OSError:
+        return None
+    return path
+
+
+def retry_notes(folder: str | Path = ".") -> dict[str, str]:
+    """``{session: message}`` of the retry notes left in ``folder`` (one message a session)."""
+    out: dict[str, str] = {}
+    base = Path(folder) / RETRY_DIR
+    if not base.is_dir():
+        return out
+    for path in sorted(base.glob("*.json")):
+        try:
+            note = json.loads(path.read_text())
+            out.setdefault(str(note["session"]), f"{note['stage']}: {note['error']}")
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    return out
+
+
+def clear_retry_notes(folder: str | Path = ".") -> None:
+    """Remove the retry notes (at the start of a run: every noted job is tried again)."""
+    base = Path(folder) / RETRY_DIR
+    for path in base.glob("*.json") if base.is_dir() else []:
+        path.unlink(missing_ok=True)

@@ -25,6 +25,7 @@ from typing import Any
 
 from sightline import failures
 from sightline.codehash import CURRENT_CODE
+from sightline.errors import EnvironmentFailure, environment_cause
 from sightline.records import CURRENT_JOB, files_of, is_sidecar, make_job, stamp
 
 
@@ -113,7 +114,9 @@ def run_stage(
         The rule's name (recorded in failure records).
     input, output, params, wildcards, log
         Snakemake's objects for the job, passed on to the adapter (``wildcards`` only when
-        the adapter takes it). ``params.code`` is :func:`code_param` of the adapter.
+        the adapter takes it). ``params.code`` is :func:`code_param` of the adapter; a
+        ``params.timeout_min`` runs a session's job in a child process with that time limit
+        (:mod:`sightline.adapters.contained`).
     threads : int
         The job's ``threads:`` (what Snakemake granted), for the adapter's parallel code
         (:func:`job_threads`).
@@ -121,47 +124,154 @@ def run_stage(
     Notes
     -----
     A job with a ``session`` wildcard is a stage of one session: an input that is a failure
-    record, or an exception in the adapter, makes every output a failure record and the job
-    succeeds. Any other job fails as usual.
+    record, or any exception in the adapter (``MemoryError`` and polars' ``PanicException``
+    too), makes every output a failure record and the job succeeds; in a child process, so
+    do a crash and going over the time limit. A failure of the machine (a full disk, an I/O
+    error: :func:`sightline.errors.environment_cause`) is not a result: the job fails with
+    :class:`sightline.errors.EnvironmentFailure` and the next run retries it. Any other job
+    fails as usual.
     """
+    session = getattr(wildcards, "session", None) if wildcards is not None else None
+    timeout_min = getattr(params, "timeout_min", None)
+    if session is not None and timeout_min is not None:
+        from sightline.adapters.contained import run_contained
+
+        run_contained(stage, input, output, params, wildcards, log, threads, 60.0 * timeout_min)
+        return
+    run_here(stage, input, output, params, wildcards, log, threads)
+
+
+def run_here(
+    stage: str,
+    input: Any,
+    output: Any,
+    params: Any,
+    wildcards: Any,
+    log: Sequence[str],
+    threads: int = 1,
+) -> None:
+    """:func:`run_stage` in this process (what a child process runs for a contained job)."""
     code = getattr(params, "code", None) or {}
     session = getattr(wildcards, "session", None) if wildcards is not None else None
-    inputs = _files(input)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
     # every file the job writes carries its record (sightline.records)
     job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
     granted = JOB_THREADS.set(max(1, int(threads)))
     started = time.perf_counter()
     try:
-        if session is not None:
-            upstream = failures.first_failure(inputs)
-            if upstream is not None:
-                path, failure = upstream
-                failure = {**failure, "session": session, "upstream": path}
-                _log(log, stage, logging.WARNING, f"not run: {path} is a failure record "
-                     f"({failure['failed_stage']}: {failure['error']})")  # fmt: skip
-                record_failure(stage, output, failure, inputs)
-                return
-        fn = adapter(code["adapter"])
-        args = (input, output, params, wildcards, log) if _takes_wildcards(fn) else (
-            input, output, params, log)  # fmt: skip
         if session is None:
-            fn(*args)
+            fn = adapter(code["adapter"])
+            fn(*_adapter_args(fn, input, output, params, wildcards, log))
             return
         try:
-            fn(*args)
-        except Exception as exc:  # any failure of one session is that session's result
-            detail = "" if isinstance(exc, _user_errors()) else f" ({type(exc).__name__})"
-            failure = failures.record(stage, f"{exc}{detail}", session)
-            _log(log, stage, logging.ERROR, f"failed: {failure['error']}")
-            if not isinstance(exc, _user_errors()):
-                _log(log, stage, logging.ERROR, traceback.format_exc())
-            record_failure(stage, output, failure, inputs)
+            _run_session_stage(stage, code, input, output, params, wildcards, log, session)
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as exc:
+            if environment_cause(exc) is None:
+                raise
+            raise environment_failure(stage, output, session, exc, log) from exc
     finally:
         CURRENT_CODE.reset(token)
         CURRENT_JOB.reset(job)
         JOB_THREADS.reset(granted)
-        _log(log, stage, logging.INFO, usage_line(time.perf_counter() - started))
+        _log_quietly(log, stage, logging.INFO, usage_line(time.perf_counter() - started))
+
+
+def _adapter_args(fn: Callable[..., Any], input, output, params, wildcards, log) -> tuple:
+    if _takes_wildcards(fn):
+        return (input, output, params, wildcards, log)
+    return (input, output, params, log)
+
+
+def _run_session_stage(stage, code, input, output, params, wildcards, log, session) -> None:
+    """One session's stage: an upstream failure passed on, an exception made a record."""
+    inputs = _files(input)
+    upstream = failures.first_failure(inputs)
+    if upstream is not None:
+        path, failure = upstream
+        failure = {**failure, "session": session, "upstream": path}
+        _log(log, stage, logging.WARNING, f"not run: {path} is a failure record "
+             f"({failure['failed_stage']}: {failure['error']})")  # fmt: skip
+        record_failure(stage, output, failure, inputs)
+        return
+    fn = adapter(code["adapter"])
+    try:
+        fn(*_adapter_args(fn, input, output, params, wildcards, log))
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    # any failure of one session is that session's result: MemoryError, and polars'
+    # PanicException (a BaseException) too; a failure of the machine is not (run_here)
+    except BaseException as exc:
+        if environment_cause(exc) is not None:
+            raise
+        user = isinstance(exc, _user_errors())
+        detail = "" if user else f" ({type(exc).__name__})"
+        failure = failures.record(stage, f"{exc}{detail}", session)
+        _log(log, stage, logging.ERROR, f"failed: {failure['error']}")
+        if not user:
+            _log(log, stage, logging.ERROR, traceback.format_exc())
+        record_failure(stage, output, failure, inputs)
+
+
+def environment_failure(
+    stage: str, output: Any, session: str, exc: BaseException, log: Sequence[str]
+) -> EnvironmentFailure:
+    """The error that fails a job for a reason of the machine, its outputs removed and a
+    retry note left (:func:`sightline.failures.write_retry`)."""
+    cause = environment_cause(exc) or exc
+    if isinstance(cause, EnvironmentFailure):
+        message = str(cause)
+    else:
+        message = (
+            f"failed for a reason of the machine, not of its input ({type(cause).__name__}: "
+            f"{cause}); nothing is cached: the next run retries it"
+        )
+    outputs = _files(output)
+    for path in outputs:
+        try:
+            Path(path).unlink(missing_ok=True)
+        except OSError:
+            pass
+    failures.write_retry(str(session), stage, message, outputs)
+    _log_quietly(log, stage, logging.ERROR, f"session {session}: {message}")
+    if isinstance(cause, EnvironmentFailure):
+        return cause
+    return EnvironmentFailure(f"{stage} of session {session} {message}")
+
+
+def _log_quietly(log: Sequence[str], stage: str, level: int, message: str) -> None:
+    try:
+        _log(log, stage, level, message)
+    except OSError:  # the disk that failed may hold the log too
+        pass
+
+
+def fail_job(
+    stage: str,
+    input: Any,
+    output: Any,
+    params: Any,
+    wildcards: Any,
+    log: Sequence[str],
+    message: str,
+) -> None:
+    """Make every output of a session's job a failure record with ``message`` (for a job
+    whose process crashed or ran out of time: :mod:`sightline.adapters.contained`)."""
+    session = str(getattr(wildcards, "session", ""))
+    job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
+    try:
+        failure = failures.record(stage, message, session)
+        _log(log, stage, logging.ERROR, f"failed: {message}")
+        record_failure(stage, output, failure, _files(input))
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except BaseException as exc:
+        if environment_cause(exc) is None:
+            raise
+        raise environment_failure(stage, output, session, exc, log) from exc
+    finally:
+        CURRENT_JOB.reset(job)
 
 
 def usage_line(elapsed_s: float) -> str:

@@ -10,11 +10,20 @@ What ``make`` runs. It
    jobs that were cut off are re-run (``--rerun-incomplete``);
 3. runs ``snakemake`` with the arguments given (the workflow profile adds all cores and
    ``--keep-going``);
-4. ends with one line per failed session (from ``reports/field_tests/summary.csv``).
+4. when a job failed for a reason of the machine (a full disk, an I/O error: such failures
+   are not cached, the job left a retry note, ``sightline.failures.write_retry``), finishes
+   the run in a second ``snakemake`` pass without those sessions (environment variable
+   ``SIGHTLINE_RETRY_PASS``), so that the summary and the index are built and list them as
+   retried; the next run clears the notes and tries them again;
+5. ends with one line per failed session (from ``reports/field_tests/summary.csv``).
+
+Snakemake runs in a process group of its own; stopping this command (SIGTERM, SIGINT, SIGHUP)
+stops that group with it (SIGKILL after a grace period), so no job is left running.
 
 Exit status: 0 when every session succeeded, 3 when the run completed but some sessions failed
 (their failure is in the summary and the index; every other result was built), otherwise the
-status of ``snakemake`` (1: a job of the pipeline itself failed), 2 for a refused start.
+status of ``snakemake`` (1: a job of the pipeline itself failed), 2 for a refused start, 128 +
+the signal when it was stopped.
 """
 
 from __future__ import annotations
@@ -22,8 +31,10 @@ from __future__ import annotations
 import argparse
 import fcntl
 import os
+import signal
 import subprocess
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 SESSIONS_FAILED = 3
@@ -60,10 +71,57 @@ def _refuse(message: str) -> int:
     return 2
 
 
-def _snakemake(*args: str) -> int:
+#: seconds Snakemake is given to stop after the signal is passed on, before SIGKILL
+GRACE_S = 20.0
+FORWARDED = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+class Stopped(Exception):
+    """This command was stopped by a signal (its number in ``signum``)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _stop_group(proc: subprocess.Popen, signum: int) -> None:
+    """Pass ``signum`` to the child's process group; SIGKILL it when it lingers."""
+    try:
+        os.killpg(proc.pid, signum)
+        proc.wait(GRACE_S)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    except ProcessLookupError:
+        pass
+    try:  # the group may outlive its leader (a job's child process)
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def _snakemake(*args: str, env: Mapping[str, str] | None = None) -> int:
+    """Run snakemake in a process group of its own, which a signal to this command stops."""
     exe = Path(sys.executable).with_name("snakemake")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "snakemake"]
-    return subprocess.call([*cmd, *args])
+    proc = subprocess.Popen([*cmd, *args], start_new_session=True, env=env)
+
+    def _forward(signum, _frame):
+        raise Stopped(signum)
+
+    previous = {s: signal.signal(s, _forward) for s in FORWARDED}
+    try:
+        return proc.wait()
+    except Stopped as stop:
+        for s in FORWARDED:  # a second signal while stopping is ignored
+            signal.signal(s, signal.SIG_IGN)
+        print(f"sightline run: stopped by {signal.Signals(stop.signum).name}; stopping "
+              "snakemake and its jobs", file=sys.stderr)  # fmt: skip
+        _stop_group(proc, stop.signum)
+        return 128 + stop.signum
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 #: snakemake options that choose the workflow (passed on to ``--unlock`` as well)
@@ -83,7 +141,8 @@ def workflow_options(passthrough: list[str]) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sightline.failures import failure_lines
+    from sightline.dag import RETRY_PASS
+    from sightline.failures import clear_retry_notes, failure_lines, retry_notes
 
     folder = Path.cwd()
     LOCK_FILE.parent.mkdir(exist_ok=True)
@@ -109,7 +168,18 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
             _snakemake("--unlock", "--quiet", *workflow_options(list(args.passthrough)))
+        clear_retry_notes()  # every job that failed for a reason of the machine is tried again
         rc = _snakemake("--rerun-incomplete", *args.passthrough)
+        retried = retry_notes()
+        if rc not in (0, SESSIONS_FAILED) and rc < 128 and retried:
+            print(
+                f"sightline run: {len(retried)} session(s) failed for a reason of the machine "
+                f"({', '.join(sorted(retried))}); nothing of theirs is cached and the next run "
+                "retries them; finishing the summary and the index without them",
+                file=sys.stderr,
+            )
+            env = {**os.environ, RETRY_PASS: "1"}
+            rc = _snakemake("--rerun-incomplete", *args.passthrough, env=env)
     if rc == SESSIONS_FAILED:
         return rc  # the workflow's onsuccess handler has printed the failed sessions
     if rc != 0:

@@ -19,7 +19,6 @@ first chunks past the limit, in memory of one chunk, with a message naming the f
 
 from __future__ import annotations
 
-import errno
 import gzip
 import os
 import stat
@@ -33,7 +32,7 @@ from typing import Any, BinaryIO
 
 import polars as pl
 
-from sightline.errors import LogError
+from sightline.errors import LogError, environment_cause
 
 GZIP_MAGIC = b"\x1f\x8b"
 SNIFF_BYTES = 65536
@@ -70,16 +69,10 @@ class ReadLimits:
 
 DEFAULT_LIMITS = ReadLimits()
 
-#: errno values that say the machine, not the input, is at fault (the next run may pass)
-ENVIRONMENT_ERRNOS = frozenset(
-    {errno.ENOSPC, errno.EIO, errno.EDQUOT, errno.ENOMEM, errno.EMFILE, errno.ENFILE,
-     errno.ESTALE, errno.EAGAIN, errno.EROFS}
-)  # fmt: skip
-
 
 def is_environment_error(exc: BaseException) -> bool:
-    """True for an ``OSError`` of the machine (disk full, I/O error, ...), not of the input."""
-    return isinstance(exc, OSError) and exc.errno in ENVIRONMENT_ERRNOS
+    """True for an error of the machine (disk full, I/O error, ...), not of the input."""
+    return environment_cause(exc) is not None
 
 
 def _kind_of_mode(mode: int) -> str:

@@ -100,6 +100,10 @@ def failed_stages(
     or ``session.yaml``, reported as stage ``check_session``) and every ``(session, artifact)``
     of ``results`` that is a failure record (the first one of a session counts)."""
     failed = {s: {"failed_stage": "check_session", "error": e} for s, e in discovery_errors.items()}
+    for s, e in discovery_errors.items():  # a session left out of this run, to be retried
+        retried = failures.retried_stage(e)
+        if retried is not None:
+            failed[s] = {"failed_stage": retried[0], "error": retried[1]}
     for session, path in results:
         record = failures.read(path)
         if record is not None and session not in failed:
