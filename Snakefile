@@ -21,6 +21,7 @@ include: "workflow/rules/common.smk"
 wildcard_constraints:
     session=r"[A-Za-z0-9_-]+",
     observer=r"[A-Za-z0-9_-]+",
+    plan=r"[A-Za-z0-9_-]+",
 
 
 rule all:
@@ -37,6 +38,7 @@ include: "workflow/rules/fusion.smk"
 include: "workflow/rules/field.smk"
 include: "workflow/rules/studies.smk"
 include: "workflow/rules/benchmarks.smk"
+include: "workflow/rules/plans.smk"
 include: "workflow/rules/report.smk"
 
 

@@ -13,6 +13,7 @@ from sightline.adapters.runner import run_stage
 from sightline.records import register_sessions, sidecar_path, tag_config, tagged
 from sightline.sessions.discovery import (
     SESSION_ID,
+    discover_plans,
     discover_sessions,
     load_schema,
     session_config,

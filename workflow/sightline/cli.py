@@ -16,6 +16,7 @@ from collections.abc import Sequence
 COMMANDS = {
     "validate": "read and validate sensor logs or session folders, print a summary per stream",
     "new-session": "make a field-test session folder from two or more logs (copied, validated)",
+    "new-plan": "write a plan of a field test (raw/<name>/plan.yaml): where observers should stand",
     "simulate": "write a simulated session folder (logs + session.yaml) and its truth file",
     "simulate-bundle": "regenerate the bundled simulated sessions in raw/ (byte for byte)",
     "run": "run the pipeline here: one run at a time, recovers a killed run, lists failed sessions",

@@ -33,6 +33,7 @@ __all__ = [
     "mem_mb",
     "named_calibrations",
     "per_draws",
+    "plan_targets",
     "observer_files",
     "runtime_min",
     "session_info",
@@ -79,6 +80,22 @@ def session_targets(sessions: Mapping[str, Any], inter: str, session_id: Any) ->
         if session.ok:
             out += [f"{inter}/{sid}/{o}/validation.json" for o in session.observers()]
     return out
+
+
+# ------------------------------------------------------------------------------- plans
+#: The outputs of one plan under ``reports/plans/<plan>/`` (rule ``plan``).
+PLAN_FILES = ("map.png", "plan.geojson", "placements.csv", "placements.html")
+
+
+def plan_targets(plans: Mapping[str, Any], plan_reports: str, plan_id: Any) -> list[str]:
+    """The outputs of every discovered plan whose folder name is a valid id (an invalid
+    ``plan.yaml`` too: its outputs are failure records)."""
+    return [
+        f"{plan_reports}/{p}/{name}"
+        for p in sorted(plans)
+        if plan_id.match(p)
+        for name in PLAN_FILES
+    ]
 
 
 # ------------------------------------------------------------------------------- io

@@ -37,10 +37,21 @@ def run_index(input, output, params, log) -> None:
             failed,
             list(params.simulated_sessions or []),
             answer=_summary_rows(summary),
+            failed_plans=_failed_plans(reports_dir / "plans"),
         )
         add_footer(path)
         stamp(path)
         logger.info("wrote %s listing the reports under %s", path, reports_dir)
+
+
+def _failed_plans(plans_dir: Path) -> dict[str, str]:
+    """{plan: message} of every plan whose table is a failure record (rule ``plan``)."""
+    out = {}
+    for path in sorted(plans_dir.glob("*/placements.csv")):
+        failure = failures.read(path)
+        if failure is not None:
+            out[path.parent.name] = f"{failure['failed_stage']}: {failure['error']}"
+    return out
 
 
 def _summary_rows(path: Path) -> list[dict[str, str]]:

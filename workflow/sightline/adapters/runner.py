@@ -96,6 +96,13 @@ def _takes_wildcards(fn: Callable[..., Any]) -> bool:
     return "wildcards" in inspect.signature(fn).parameters
 
 
+def _unit_of(wildcards: Any) -> str | None:
+    """The session (or plan: its outputs are failure records alike) a job works for."""
+    if wildcards is None:
+        return None
+    return getattr(wildcards, "session", None) or getattr(wildcards, "plan", None)
+
+
 def run_stage(
     stage: str,
     input: Any,
@@ -120,12 +127,12 @@ def run_stage(
 
     Notes
     -----
-    A job with a ``session`` wildcard is a stage of one session: an input that is a failure
-    record, or an exception in the adapter, makes every output a failure record and the job
-    succeeds. Any other job fails as usual.
+    A job with a ``session`` wildcard is a stage of one session (a ``plan`` wildcard: of one
+    plan): an input that is a failure record, or an exception in the adapter, makes every
+    output a failure record and the job succeeds. Any other job fails as usual.
     """
     code = getattr(params, "code", None) or {}
-    session = getattr(wildcards, "session", None) if wildcards is not None else None
+    session = _unit_of(wildcards)
     inputs = _files(input)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
     # every file the job writes carries its record (sightline.records)

@@ -57,7 +57,7 @@ ESTIMATE_PROPERTIES = (
 )
 
 
-def _clean(value: Any) -> Any:
+def clean_json(value: Any) -> Any:
     """A JSON value: NaN / inf as null, numpy scalars as Python numbers."""
     if isinstance(value, (float, np.floating)):
         return float(value) if np.isfinite(value) else None
@@ -70,8 +70,8 @@ def _position(lat: float, lon: float) -> list[float]:
     return [round(float(lon), COORD_DIGITS), round(float(lat), COORD_DIGITS)]
 
 
-def _feature(geometry: dict[str, Any], properties: Mapping[str, Any]) -> dict[str, Any]:
-    props = {k: _clean(v) for k, v in properties.items()}
+def feature(geometry: dict[str, Any], properties: Mapping[str, Any]) -> dict[str, Any]:
+    props = {k: clean_json(v) for k, v in properties.items()}
     return {"type": "Feature", "geometry": geometry, "properties": props}
 
 
@@ -126,13 +126,13 @@ def _estimate_features(rows: Sequence[Mapping[str, Any]], session: str) -> list[
         if lat is None or lon is None or not np.isfinite(lat) or not np.isfinite(lon):
             continue
         props["status"] = "ok" if (r.get("n_epochs") or 0) > 0 else "no_solution"
-        out.append(_feature({"type": "Point", "coordinates": _position(lat, lon)}, props))
+        out.append(feature({"type": "Point", "coordinates": _position(lat, lon)}, props))
         ell = [r.get(c) for c in ("ellipse95_a_m", "ellipse95_b_m", "ellipse95_azimuth_deg")]
         if all(v is not None and np.isfinite(v) for v in ell) and ell[0] > 0 and ell[1] > 0:
             ring = ellipse_ring(lat, lon, *ell)
             props = {"session": session, "role": "ellipse95", "method": r.get("method")}
             props |= {"probability": 0.95, "a_m": ell[0], "b_m": ell[1], "azimuth_deg": ell[2]}
-            out.append(_feature({"type": "Polygon", "coordinates": [ring]}, props))
+            out.append(feature({"type": "Polygon", "coordinates": [ring]}, props))
     return out
 
 
@@ -171,7 +171,7 @@ def target_geojson(
             continue
         base = {"session": session, "observer": ob["observer"]}
         point = {"type": "Point", "coordinates": _position(lat, lon)}
-        features.append(_feature(point, base | {"role": "observer", "n_fixes": ob.get("n_fixes")}))
+        features.append(feature(point, base | {"role": "observer", "n_fixes": ob.get("n_fixes")}))
         az = ob.get("mean_azimuth_deg")
         if az is None or not np.isfinite(az):
             continue
@@ -181,9 +181,9 @@ def target_geojson(
             length = LOS_LENGTH_FACTOR * max(_distance_m(lat, lon, e_lat, e_lon), 1.0)
         line = {"type": "LineString", "coordinates": _line_of_sight(lat, lon, az, length)}
         props = base | {"role": "line_of_sight", "mean_azimuth_deg": az, "length_m": length}
-        features.append(_feature(line, props))
+        features.append(feature(line, props))
     if truth is not None:
         point = {"type": "Point", "coordinates": _position(truth[0], truth[1])}
         props = {"session": session, "role": "truth", "alt_m": truth[2]}
-        features.append(_feature(point, props))
+        features.append(feature(point, props))
     return {"type": "FeatureCollection", "features": features}

@@ -2,11 +2,11 @@
 
 The page is plain HTML with relative links (opens offline, no scripts, no external resources).
 Files are grouped by their top-level folder under ``reports/`` in a fixed order (validation,
-simulations, field_tests, sessions, calibration, gps_static, benchmarks, paper_comparison, then
-any other folder alphabetically); top-level files join the group their name starts with (e.g.
-``paper_comparison.html``) or "other". Within a group, files sharing a folder and a stem
-(``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as thumbnails. The listing is
-sorted, so the same files give the same bytes.
+simulations, field_tests, sessions, calibration, gps_static, benchmarks, plans,
+paper_comparison, then any other folder alphabetically); top-level files join the group their
+name starts with (e.g. ``paper_comparison.html``) or "other". Within a group, files sharing a
+folder and a stem (``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as
+thumbnails. The listing is sorted, so the same files give the same bytes.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ GROUP_ORDER = (
     "calibration",
     "gps_static",
     "benchmarks",
+    "plans",
     "paper_comparison",
 )
 GROUP_TITLES = {
@@ -39,6 +40,7 @@ GROUP_TITLES = {
     "calibration": "Calibration",
     "gps_static": "GPS on a survey marker",
     "benchmarks": "Benchmarks",
+    "plans": "Plans of field tests (where the observers should stand)",
     "paper_comparison": "Comparison with the reference report",
     "other": "Other reports",
 }
@@ -242,6 +244,7 @@ def render_index(
     simulated_sessions: Sequence[str] = (),
     title: str = "Sightline reports",
     answer: Sequence[Mapping[str, str]] = (),
+    failed_plans: Mapping[str, str] | None = None,
 ) -> str:
     """The index page's HTML text (deterministic for the same groups and failures).
 
@@ -252,13 +255,14 @@ def render_index(
     """
     n_files = sum(len(e.files) for entries in groups.values() for e in entries)
     body = [f"<h1>{html.escape(title)}</h1>", *_answer(answer)]
-    if failed_sessions:
-        body.append("<h2>Sessions that could not be used</h2><ul>")
-        body += [
-            f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
-            for sid, msg in sorted(failed_sessions.items())
-        ]
-        body.append("</ul>")
+    for heading, failed in (("Sessions", failed_sessions), ("Plans", failed_plans)):
+        if failed:
+            body.append(f"<h2>{heading} that could not be used</h2><ul>")
+            body += [
+                f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
+                for sid, msg in sorted(failed.items())
+            ]
+            body.append("</ul>")
     body += [
         f'<p class="note">Every report the pipeline made under <code>reports/</code>: '
         f"{_plural(n_files, 'file')} in {_plural(len(groups), 'group')}. Tables are HTML "
@@ -306,16 +310,22 @@ def write_index(
     failed_sessions: Mapping[str, str] | None = None,
     simulated_sessions: Sequence[str] = (),
     answer: Sequence[Mapping[str, str]] = (),
+    failed_plans: Mapping[str, str] | None = None,
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
     Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself;
-    ``answer`` (rows of the field-test summary) opens the page.
+    ``answer`` (rows of the field-test summary) opens the page; ``failed_plans`` ({plan:
+    message}) are listed after the failed sessions.
     """
     out_path = Path(out_path)
     if out_path.parent.resolve() != Path(reports_dir).resolve():
         raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
     groups = collect_reports(reports_dir, exclude=[out_path])
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(render_index(groups, failed_sessions, simulated_sessions, answer=answer))
+    out_path.write_text(
+        render_index(
+            groups, failed_sessions, simulated_sessions, answer=answer, failed_plans=failed_plans
+        )  # fmt: skip
+    )
     return out_path
