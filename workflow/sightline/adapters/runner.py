@@ -97,6 +97,13 @@ def _takes_wildcards(fn: Callable[..., Any]) -> bool:
     return "wildcards" in inspect.signature(fn).parameters
 
 
+def _unit_of(wildcards: Any) -> str | None:
+    """The session (or plan: its outputs are failure records alike) a job works for."""
+    if wildcards is None:
+        return None
+    return getattr(wildcards, "session", None) or getattr(wildcards, "plan", None)
+
+
 def run_stage(
     stage: str,
     input: Any,
@@ -123,15 +130,16 @@ def run_stage(
 
     Notes
     -----
-    A job with a ``session`` wildcard is a stage of one session: an input that is a failure
-    record, or any exception in the adapter (``MemoryError`` and polars' ``PanicException``
-    too), makes every output a failure record and the job succeeds; in a child process, so
-    do a crash and going over the time limit. A failure of the machine (a full disk, an I/O
-    error: :func:`sightline.errors.environment_cause`) is not a result: the job fails with
+    A job with a ``session`` wildcard is a stage of one session (a ``plan`` wildcard: of one
+    plan): an input that is a failure record, or any exception in the adapter
+    (``MemoryError`` and polars' ``PanicException`` too), makes every output a failure record
+    and the job succeeds; in a child process, so do a crash and going over the time limit. A
+    failure of the machine (a full disk, an I/O error:
+    :func:`sightline.errors.environment_cause`) is not a result: the job fails with
     :class:`sightline.errors.EnvironmentFailure` and the next run retries it. Any other job
     fails as usual.
     """
-    session = getattr(wildcards, "session", None) if wildcards is not None else None
+    session = _unit_of(wildcards)
     timeout_min = getattr(params, "timeout_min", None)
     if session is not None and timeout_min is not None:
         from sightline.adapters.contained import run_contained
@@ -152,7 +160,7 @@ def run_here(
 ) -> None:
     """:func:`run_stage` in this process (what a child process runs for a contained job)."""
     code = getattr(params, "code", None) or {}
-    session = getattr(wildcards, "session", None) if wildcards is not None else None
+    session = _unit_of(wildcards)
     token = CURRENT_CODE.set(tuple(sorted(dict(code.get("modules") or {}).items())))
     # every file the job writes carries its record (sightline.records)
     job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
@@ -258,7 +266,7 @@ def fail_job(
 ) -> None:
     """Make every output of a session's job a failure record with ``message`` (for a job
     whose process crashed or ran out of time: :mod:`sightline.adapters.contained`)."""
-    session = str(getattr(wildcards, "session", ""))
+    session = str(_unit_of(wildcards))
     job = CURRENT_JOB.set(make_job(stage, input, output, params, wildcards))
     try:
         failure = failures.record(stage, message, session)
