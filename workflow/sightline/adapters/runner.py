@@ -233,7 +233,7 @@ def environment_failure(
     else:
         message = (
             f"failed for a reason of the machine, not of its input ({type(cause).__name__}: "
-            f"{cause}); nothing is cached: the next run retries it"
+            f"{cause})"
         )
     outputs = _files(output)
     for path in outputs:
@@ -243,9 +243,9 @@ def environment_failure(
             pass
     failures.write_retry(str(session), stage, message, outputs)
     _log_quietly(log, stage, logging.ERROR, f"session {session}: {message}")
-    if isinstance(cause, EnvironmentFailure):
-        return cause
-    return EnvironmentFailure(f"{stage} of session {session} {message}")
+    return EnvironmentFailure(
+        f"{stage} of session {session}: {message}; nothing is cached: the next run retries it"
+    )
 
 
 def _log_quietly(log: Sequence[str], stage: str, level: int, message: str) -> None:
