@@ -11,7 +11,7 @@ import yaml
 from support import REPO_ROOT, TEST_DATA
 
 from sightline.io import read_log
-from sightline.io.canonical import STREAMS, conform
+from sightline.io.canonical import REQUIRED_VALUES, STREAMS, conform
 from sightline.settings.validation import Validation
 from sightline.validation.models import validated_schema
 from sightline.validation.report import summary_tables
@@ -385,3 +385,27 @@ def test_kind_limits_replace_only_the_limits_the_kind_overrides():
     assert kind_limits(base, "field_test") is base and kind_limits(base, "unknown") is base
     assert required_streams(base, "field_test") == ["acc", "mag", "gps"]
     assert required_streams(base, "unknown") == []
+
+
+@pytest.mark.parametrize("stream", ["acc", "gyr", "mag", "ori"])
+def test_a_nan_beside_an_absurd_or_infinite_axis_is_rejected_not_kept(stream):
+    s = frames()
+    x, y = REQUIRED_VALUES[stream][1:3]
+    bad = pl.int_range(pl.len())
+    s[stream] = s[stream].with_columns(
+        pl.when(bad == 7).then(float("nan")).otherwise(pl.col(x)).alias(x),
+        pl.when(bad == 7)
+        .then(1e308)
+        .when(bad == 9)
+        .then(float("-inf"))
+        .otherwise(pl.col(y))
+        .alias(y),
+    )
+    r = run(s)
+    got = {(line, reason) for line, reason, _ in reasons(r, stream)}
+    lines = s[stream]["line"].to_list()
+    assert (lines[7], f"{stream}_axis_out_of_range") in got  # NaN + 1e308: norm is NaN
+    assert lines[9] in {line for line, _ in got}  # -inf: out of range (the norm check)
+    assert r.streams[stream].height == 198
+    kept = r.streams[stream][y].to_numpy()
+    assert (np.isfinite(kept) | np.isnan(kept)).all()

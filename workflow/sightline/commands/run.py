@@ -17,8 +17,10 @@ What ``make`` runs. It
    retried; the next run clears the notes and tries them again;
 5. ends with one line per failed session (from ``reports/field_tests/summary.csv``).
 
-Snakemake runs in a process group of its own; stopping this command (SIGTERM, SIGINT, SIGHUP)
-stops that group with it (SIGKILL after a grace period), so no job is left running.
+Stopping this command (SIGTERM, SIGINT, SIGHUP) stops Snakemake with it: the signal is passed
+on, and after a grace period Snakemake and every process under it (the jobs' child processes)
+are killed; should this command be killed outright (SIGKILL), Snakemake gets SIGTERM from the
+kernel (``PR_SET_PDEATHSIG``). No job is left running.
 
 Exit status: 0 when every session succeeded, 3 when the run completed but some sessions failed
 (their failure is in the summary and the index; every other result was built), otherwise the
@@ -84,27 +86,53 @@ class Stopped(Exception):
         self.signum = signum
 
 
-def _stop_group(proc: subprocess.Popen, signum: int) -> None:
-    """Pass ``signum`` to the child's process group; SIGKILL it when it lingers."""
+def descendants(pid: int) -> list[int]:
+    """Pids of every process under ``pid`` (children, their children, ...), from /proc."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+        except (OSError, ValueError, IndexError):
+            continue
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def _stop(proc: subprocess.Popen, signum: int) -> None:
+    """Pass ``signum`` to Snakemake; after :data:`GRACE_S`, kill it and all under it."""
+    under = descendants(proc.pid)
     try:
-        os.killpg(proc.pid, signum)
+        proc.send_signal(signum)
         proc.wait(GRACE_S)
     except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    except ProcessLookupError:
         pass
-    try:  # the group may outlive its leader (a job's child process)
-        os.killpg(proc.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
+    for pid in [proc.pid, *under, *descendants(proc.pid)]:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+    proc.wait()
+
+
+def _die_with_parent() -> None:  # (in the child, before exec)
+    import ctypes
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
         pass
 
 
 def _snakemake(*args: str, env: Mapping[str, str] | None = None) -> int:
-    """Run snakemake in a process group of its own, which a signal to this command stops."""
+    """Run snakemake; a signal that stops this command stops it (and its jobs) too."""
     exe = Path(sys.executable).with_name("snakemake")
     cmd = [str(exe)] if exe.exists() else [sys.executable, "-m", "snakemake"]
-    proc = subprocess.Popen([*cmd, *args], start_new_session=True, env=env)
+    proc = subprocess.Popen([*cmd, *args], env=env, preexec_fn=_die_with_parent)
 
     def _forward(signum, _frame):
         raise Stopped(signum)
@@ -117,7 +145,7 @@ def _snakemake(*args: str, env: Mapping[str, str] | None = None) -> int:
             signal.signal(s, signal.SIG_IGN)
         print(f"sightline run: stopped by {signal.Signals(stop.signum).name}; stopping "
               "snakemake and its jobs", file=sys.stderr)  # fmt: skip
-        _stop_group(proc, stop.signum)
+        _stop(proc, stop.signum)
         return 128 + stop.signum
     finally:
         for s, handler in previous.items():

@@ -14,6 +14,7 @@ and a separate check forbids true nulls in required value columns.
 from __future__ import annotations
 
 import copy
+from collections.abc import Sequence
 from typing import Any
 
 import pandera.polars as pa
@@ -107,7 +108,10 @@ def _row_check(expr: pl.Expr, name: str, error: str) -> pa.Check:
 def range_checks(stream: str, limits: Validation) -> list[pa.Check]:
     """Physical-range checks of ``stream``; each check's name is the rejection reason.
 
-    A row holding a NaN passes (NaN rows are kept and counted, not rejected).
+    A row holding a NaN passes the norm checks (NaN rows are kept and counted, and the
+    calibrate stage fills them); but every axis that is not NaN must itself be finite and
+    within the stream's bound (``<stream>_axis_out_of_range``, after the norm), so that a row
+    with a NaN beside an infinite or absurd value (``1e308``) is rejected, not kept.
 
     Parameters
     ----------
@@ -119,6 +123,34 @@ def range_checks(stream: str, limits: Validation) -> list[pa.Check]:
     """
     cols = REQUIRED_VALUES[stream]
     nan = _any_nan(cols)
+    if stream == "gps":
+        return _gps_checks(limits)
+    return [*_norm_checks(stream, cols, nan, limits), _axis_check(stream, cols, limits)]
+
+
+def _axis_bound(stream: str, limits: Validation) -> tuple[float, str]:
+    """The largest magnitude one axis of ``stream`` may have (the norm's upper bound)."""
+    return {
+        "acc": (limits.acc_norm_max_mps2, "m/s^2"),
+        "gyr": (limits.gyro_max_rad_s, "rad/s"),
+        "mag": (limits.mag_max_uT, "uT"),
+        "ori": (1.0 + limits.ori_norm_tolerance, ""),
+    }[stream]
+
+
+def _axis_check(stream: str, cols: Sequence[str], limits: Validation) -> pa.Check:
+    """Every axis NaN or finite within the stream's bound (an infinity never is)."""
+    bound, unit = _axis_bound(stream, limits)
+    ok = pl.all_horizontal([pl.col(c).is_nan() | (pl.col(c).abs() <= bound) for c in cols])
+    return _row_check(
+        ok, f"{stream}_axis_out_of_range", f"each axis NaN or within +-{bound} {unit}".strip()
+    )
+
+
+def _norm_checks(
+    stream: str, cols: Sequence[str], nan: pl.Expr, limits: Validation
+) -> list[pa.Check]:
+    """The norm check of an inertial stream (a row holding a NaN passes)."""
     if stream == "acc":
         lo, hi = limits.acc_norm_min_mps2, limits.acc_norm_max_mps2
         return [
@@ -142,47 +174,6 @@ def range_checks(stream: str, limits: Validation) -> list[pa.Check]:
                 f"|m| within [{lo}, {hi}] uT",
             )
         ]
-    if stream == "gps":
-        (la0, la1), (lo0, lo1), (al0, al1) = (
-            limits.lat_range_deg,
-            limits.lon_range_deg,
-            limits.alt_range_m,
-        )
-        checks = [
-            _row_check(
-                pl.col("lat_deg").is_nan() | pl.col("lat_deg").is_between(la0, la1),
-                "lat_out_of_range",
-                f"lat within [{la0}, {la1}] deg",
-            ),
-            _row_check(
-                pl.col("lon_deg").is_nan() | pl.col("lon_deg").is_between(lo0, lo1),
-                "lon_out_of_range",
-                f"lon within [{lo0}, {lo1}] deg",
-            ),
-            _row_check(
-                pl.col("alt_m").is_null()
-                | pl.col("alt_m").is_nan()
-                | pl.col("alt_m").is_between(al0, al1),
-                "alt_out_of_range",
-                f"alt within [{al0}, {al1}] m",
-            ),
-            _row_check(
-                pl.col("accuracy_m").is_null()
-                | pl.col("accuracy_m").is_nan()
-                | (pl.col("accuracy_m") >= 0),
-                "accuracy_negative",
-                "accuracy >= 0 m",
-            ),
-        ]
-        if limits.reject_null_island:
-            checks.append(
-                _row_check(
-                    ~((pl.col("lat_deg") == 0) & (pl.col("lon_deg") == 0)),
-                    "null_island",
-                    "not exactly lat = lon = 0 (a receiver's 'no fix')",
-                )
-            )
-        return checks
     tol = limits.ori_norm_tolerance
     return [
         _row_check(
@@ -191,6 +182,50 @@ def range_checks(stream: str, limits: Validation) -> list[pa.Check]:
             f"| |q| - 1 | <= {tol}",
         )
     ]
+
+
+def _gps_checks(limits: Validation) -> list[pa.Check]:
+    """Latitude, longitude, altitude and accuracy ranges; the null island (``0, 0``)."""
+    (la0, la1), (lo0, lo1), (al0, al1) = (
+        limits.lat_range_deg,
+        limits.lon_range_deg,
+        limits.alt_range_m,
+    )
+    checks = [
+        _row_check(
+            pl.col("lat_deg").is_nan() | pl.col("lat_deg").is_between(la0, la1),
+            "lat_out_of_range",
+            f"lat within [{la0}, {la1}] deg",
+        ),
+        _row_check(
+            pl.col("lon_deg").is_nan() | pl.col("lon_deg").is_between(lo0, lo1),
+            "lon_out_of_range",
+            f"lon within [{lo0}, {lo1}] deg",
+        ),
+        _row_check(
+            pl.col("alt_m").is_null()
+            | pl.col("alt_m").is_nan()
+            | pl.col("alt_m").is_between(al0, al1),
+            "alt_out_of_range",
+            f"alt within [{al0}, {al1}] m",
+        ),
+        _row_check(
+            pl.col("accuracy_m").is_null()
+            | pl.col("accuracy_m").is_nan()
+            | ((pl.col("accuracy_m") >= 0) & pl.col("accuracy_m").is_finite()),
+            "accuracy_negative",
+            "accuracy >= 0 m and finite",
+        ),
+    ]
+    if limits.reject_null_island:
+        checks.append(
+            _row_check(
+                ~((pl.col("lat_deg") == 0) & (pl.col("lon_deg") == 0)),
+                "null_island",
+                "not exactly lat = lon = 0 (a receiver's 'no fix')",
+            )
+        )
+    return checks
 
 
 def validated_schema(stream: str, limits: Validation) -> pa.DataFrameSchema:
