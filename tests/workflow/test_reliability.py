@@ -109,11 +109,12 @@ def test_code_edits_rerun_exactly_the_stages_that_run_them(tmp_path):
     assert "fuse" in planned and not planned & {"ingest", "validate", "calibrate"}, planned
 
 
-def _wait_for(path: Path, seconds: float) -> None:
+def _wait_for(path: Path, seconds: float, pattern: str | None = None) -> None:
+    """Until ``path`` exists (or, with ``pattern``, any file under ``path`` matching it)."""
     end = time.monotonic() + seconds
-    while not path.exists():
-        assert time.monotonic() < end, f"{path} did not appear in {seconds} s"
-        time.sleep(0.2)
+    while not (any(path.glob(pattern)) if pattern else path.exists()):
+        assert time.monotonic() < end, f"{path} {pattern or ''} did not appear in {seconds} s"
+        time.sleep(0.05)
 
 
 def _sightline_run(work: Path, *args: str, **kw) -> subprocess.Popen:
@@ -153,7 +154,7 @@ def test_a_killed_run_recovers_by_itself(tmp_path):
     first = _sightline_run(work)
     # once the first fusion job has started, the run is paused (so that it is still running
     # however slow this machine is): a second run is refused; then the first is killed (-9)
-    _wait_for(work / "intermediate" / "bundled0" / "A" / "logs" / "fuse.log", 900)
+    _wait_for(work / "intermediate", 900, "*/*/logs/fuse.log")  # whichever comes first
     os.killpg(first.pid, signal.SIGSTOP)
     second = subprocess.run(
         [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1"],
