@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.colors import LogNorm
 from matplotlib.patches import Circle, Polygon
+from matplotlib.ticker import FuncFormatter
 
 from sightline.field.figures import OBSERVER_COLOURS
 from sightline.plans.plan import PlanResult
@@ -74,7 +75,10 @@ def plan_figure(path: str | Path, result: PlanResult) -> Path:
             shading="nearest",
             zorder=1,
         )
-        fig.colorbar(mesh, ax=ax, shrink=0.8, label="predicted 95 % semi-major axis (m)")
+        bar = fig.colorbar(mesh, ax=ax, shrink=0.8, label="predicted 95 % semi-major axis (m)")
+        plain = FuncFormatter(lambda v, _: f"{v:g}")
+        bar.ax.yaxis.set_major_formatter(plain)
+        bar.ax.yaxis.set_minor_formatter(plain if hi / lo < 20 else FuncFormatter(lambda v, _: ""))
         levels = [v for v in result.levels_m if lo < v < hi]
         if levels:
             cs = ax.contour(
