@@ -116,12 +116,12 @@ def many_sessions(work: Path, n: int) -> list[str]:
     raw.mkdir()
     for p in bundled:
         if specs[p.name]["kind"] != "field_test":
-            shutil.copytree(p, raw / p.name)
+            shutil.copytree(keep / p.name, raw / p.name)
     names = []
     for k in range(n):
         src = field[k % len(field)]
         name = f"{src.name}_copy{k:03d}"
-        shutil.copytree(src, raw / name)
+        shutil.copytree(keep / src.name, raw / name)
         names.append(name)
     return names
 
