@@ -39,7 +39,7 @@ test: env
 # the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
 # slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)
 test-slurm: env-cluster
-	$(BIN)/python -m pytest -p no:xdist -m cluster tests/cluster -v
+	$(BIN)/python -m pytest -p no:xdist -m cluster tests/cluster -v -s
 
 # the whole pipeline on a SLURM cluster, through profiles/slurm (docs/cluster.md)
 run-slurm: env-cluster

@@ -16,11 +16,13 @@ Chapter 5 studies at a small draw count, the BROAD benchmark on the test trials.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import polars as pl
@@ -108,16 +110,28 @@ def runs(tmp_path_factory):
     local, cluster_clone = base / "local", base / "cluster"
     _clone(local)
     _clone(cluster_clone, "env-cluster")  # with the SLURM executor plugin
+    t0 = time.perf_counter()
     _run(local, "--cores", "2")
+    t_local = time.perf_counter() - t0
     with Cluster(base / "scheduler") as cluster:
         env = {k: v for k, v in cluster.env.items() if k != "SLURM_CONF"}  # configless node
+        t0 = time.perf_counter()
         log = _run(
             cluster_clone,
             "--profile", "profiles/slurm",
             "--slurm-init-seconds-before-status-checks", "5",
             env=env,
         )  # fmt: skip
+        t_slurm = time.perf_counter() - t0
         states = cluster.job_states()
+    # what the run measured, for docs/cluster.md (printed with `pytest -s`, kept beside the clones)
+    measured = {
+        "local_run_s": round(t_local, 1),
+        "slurm_run_s": round(t_slurm, 1),
+        "slurm_jobs": len(re.findall(r"has been submitted with SLURM jobid (\d+)", log)),
+    }
+    (base / "measured.json").write_text(json.dumps(measured, indent=1))
+    print(f"\nSLURM test measured: {measured} (in {base})")
     return log, cluster_clone, local, states
 
 
