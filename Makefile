@@ -7,7 +7,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= all
 
-.PHONY: all env env-cluster run run-slurm report test test-slurm lint format dryrun bench clean-outputs regenerate-raw
+.PHONY: all env env-cluster run run-slurm report test test-hostile test-slurm lint format dryrun bench clean-outputs regenerate-raw
 
 all: run
 
@@ -34,7 +34,12 @@ dryrun: env
 	$(BIN)/sightline run --cores $(CORES) --dry-run
 
 test: env
-	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster" --durations=15
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -m "not cluster and not hostile" --durations=15
+
+# hostile inputs in one run beside the bundled sessions, and a full disk (root mounts a tmpfs;
+# skipped otherwise): each fails alone, within 3 GB and 10 minutes (docs/reliability.md)
+test-hostile: env
+	$(BIN)/python -m pytest -p no:xdist -m hostile tests/hostile -v -s
 
 # the pipeline on a one-node SLURM cluster brought up on this machine (root: installs
 # slurm-wlm and munge when missing), compared with a local run (docs/cluster.md)

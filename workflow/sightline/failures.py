@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import html
 import json
+import os
+import stat
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -98,10 +100,14 @@ def _html_page(failure: Mapping[str, Any]) -> str:
 
 
 def read(path: str | Path) -> dict[str, Any] | None:
-    """The failure record an artifact carries, or ``None`` for a normal artifact."""
+    """The failure record an artifact carries, or ``None`` for a normal artifact.
+
+    Only a regular file is opened (``os.stat`` first): a FIFO or a device among a job's inputs
+    (a hostile raw file) is never read, which would block or never end.
+    """
     path = Path(path)
     try:
-        if path.is_dir() or not path.exists():
+        if not stat.S_ISREG(os.stat(path).st_mode):
             return None
         if path.suffix == ".json":
             return _read_json(path)

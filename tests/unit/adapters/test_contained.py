@@ -89,3 +89,16 @@ def test_environment_cause_reads_errno_messages_and_chains():
     except RuntimeError as outer:
         assert environment_cause(outer) is not None
     assert environment_cause(ValueError("bad number")) is None
+
+
+def test_a_fifo_or_device_among_the_inputs_is_never_opened(tmp_path):
+    import signal
+
+    fifo = tmp_path / "session.yaml"
+    os.mkfifo(fifo)
+    signal.alarm(10)  # a blocking open fails the test instead of hanging it
+    try:
+        assert failures.read(fifo) is None and failures.read("/dev/zero") is None
+        assert failures.first_failure([str(fifo), "/dev/zero"]) is None
+    finally:
+        signal.alarm(0)

@@ -409,3 +409,22 @@ def test_a_nan_beside_an_absurd_or_infinite_axis_is_rejected_not_kept(stream):
     assert r.streams[stream].height == 198
     kept = r.streams[stream][y].to_numpy()
     assert (np.isfinite(kept) | np.isnan(kept)).all()
+
+
+def test_the_text_of_rejected_rows_is_read_back_for_the_first_ones_of_each_reason(
+    tmp_path, monkeypatch
+):
+    from sightline.validation import observer
+
+    monkeypatch.setattr(observer, "TEXT_ROWS_PER_REASON", 2)
+    log = tmp_path / "log.txt"
+    log.write_text("".join(f"{1000 + k}\tACC\t0\t0\t9.8\n" for k in range(6)))
+    rejected = pl.DataFrame(
+        {"stream": ["acc"] * 5, "line": [1, 2, 3, 4, 6], "reason": ["duplicate"] * 4 + ["x"]},
+    ).with_columns(pl.lit("dropped").alias("action"), pl.lit("").alias("text"))
+    out = observer.fill_text(rejected, log, {})
+    assert out.height == 5  # every row kept, with its line and reason
+    texts = dict(zip(out["line"].to_list(), out["text"].to_list(), strict=True))
+    assert texts[1].startswith("1000\tACC") and texts[2].startswith("1001")
+    assert texts[3] == texts[4] == ""  # past the first 2 of their reason: counted, no text
+    assert texts[6].startswith("1005")

@@ -19,6 +19,10 @@ from sightline.settings.validation import Validation
 from sightline.validation.streams import merge_rejected, validate_streams
 
 
+#: rejected rows per stream and reason whose text is read back from the raw log
+TEXT_ROWS_PER_REASON = 1000
+
+
 def fill_text(
     rejected: pl.DataFrame,
     raw: str | Path,
@@ -26,8 +30,14 @@ def fill_text(
     read_limits: ReadLimits | None = None,
 ) -> pl.DataFrame:
     """Fill the empty ``text`` of rejected rows from the raw log (per-stream files for CSV),
-    read within ``read_limits`` (:class:`sightline.io.lines.ReadLimits`)."""
-    need = rejected.filter(pl.col("text") == "")
+    read within ``read_limits`` (:class:`sightline.io.lines.ReadLimits`).
+
+    Only the first :data:`TEXT_ROWS_PER_REASON` rows of each stream and reason get their text
+    (every row is kept, with its line and reason): a log of millions of rejected lines (one
+    line repeated) costs memory for what is kept, not for the whole log again.
+    """
+    rank = pl.int_range(pl.len()).over("stream", "reason", order_by="line")
+    need = rejected.filter((pl.col("text") == "") & (rank < TEXT_ROWS_PER_REASON))
     if need.height == 0:
         return rejected
     files = info.get("stream_files") or {}
@@ -44,7 +54,7 @@ def fill_text(
             )
         )
     filled = pl.concat(parts) if parts else need.clear()
-    keep = rejected.filter(pl.col("text") != "")
+    keep = rejected.filter((pl.col("text") != "") | (rank >= TEXT_ROWS_PER_REASON))
     return pl.concat([keep, filled.cast(REJECTED_SCHEMA)]).sort("line", "stream", "reason")
 
 
