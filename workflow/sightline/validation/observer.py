@@ -18,7 +18,6 @@ from sightline.io.lines import ReadLimits, fetch_lines
 from sightline.settings.validation import Validation
 from sightline.validation.streams import merge_rejected, validate_streams
 
-
 #: rejected rows per stream and reason whose text is read back from the raw log
 TEXT_ROWS_PER_REASON = 1000
 
