@@ -25,7 +25,7 @@ from sightline.settings.planning import Planning
 
 F64 = NDArray[np.float64]
 #: Cells per side of the map's grid at most (the map is coarser than the search when needed).
-MAP_CELLS = 200
+MAP_CELLS = 160
 #: Margin of the map around the region, the target and the fixed observers (fraction).
 MAP_MARGIN = 0.08
 #: The table's columns (one row per free observer of each recommended placement).
@@ -154,10 +154,14 @@ def plan(
         f"position prior {cond.position_sigma_m:g} m per axis, heading scatter "
         f"{cond.scatter_sigma_deg:g} deg correlated over {cond.scatter_correlation_s:g} s "
         f"({cond.scatter_of_mean_deg:.2f} deg left in the mean), {cond.batches} batch means.",
-        f"Search: {len(found['grid'])} candidate cells at {res_m:g} m, the best "
-        f"{planning.refine_cells} refined ten times finer"
-        + (f"; coordinate descent, {found['rounds']} round(s)" if len(frees[0]) > 1 else "")
-        + ".",
+        (
+            f"Search: {len(found['grid'])} candidate cells at {res_m:g} m, the best "
+            f"{planning.refine_cells} refined ten times finer."
+            if len(frees[0]) == 1
+            else f"Search: coordinate descent from the best single placements, "
+            f"{found['rounds']} round(s), each sweep over {len(found['grid'])} cells with its "
+            f"best {planning.refine_cells} refined ten times finer."
+        ),
     ]
     if thin:
         notes.append("The free region is a thin ring: the map colours every place, the ring drawn.")

@@ -7,7 +7,9 @@ the best ``refine_cells`` cells again on a grid ten times finer over its neighbo
 observers: coordinate descent from the best single placements: the first at the best cell
 with the fixed observers alone (or, without fixed observers, at the best of a few starts), the
 second at its best given the first, then each in turn at its best given the other, until
-neither moves; never the exhaustive product of the two grids.
+neither moves; never the exhaustive product of the two grids. Each sweep of the descent covers
+the region on at most ``SWEEP_CELLS`` cells (a coarser spacing than the plan's when needed),
+its best cells refined ten times finer.
 """
 
 from __future__ import annotations
@@ -24,6 +26,10 @@ from sightline.plans.predict import Conditions, predict
 F64 = NDArray[np.float64]
 #: Most rounds of coordinate descent (each moves both free observers once).
 MAX_ROUNDS = 6
+#: Cells of each sweep of the descent at most: a finer grid is swept at a coarser spacing
+#: (its best cells are refined ten times finer, below the plan's resolution when at most
+#: ten times coarser).
+SWEEP_CELLS = 4_000
 
 
 def score(
@@ -99,12 +105,16 @@ def search(
     -------
     dict
         ``free`` (J, 3) ENU m of the free observers in ``geom.free_names`` order, ``score_m``,
-        ``grid`` (N, 2) and ``grid_score_m`` (N,) (the last free observer's map given the
-        others at their best), ``rounds`` of coordinate descent and ``evaluations``.
+        ``grid`` (N, 2) and ``grid_score_m`` (N,) (the single observer's map; for two, the
+        last sweep's) and ``rounds`` of coordinate descent.
     """
     fixed = np.array([geom.fixed[o] for o in sorted(geom.fixed)]).reshape(-1, 3)
     j = len(geom.free_names)
     args = (targets, cond, resolution_m, max_points, refine, min_range_m)
+    if j > 1:  # the sweeps of the descent on at most SWEEP_CELLS cells; refined below res
+        cells = len(geom.region.grid(resolution_m, max_points))
+        coarse = resolution_m * max(1.0, float(np.sqrt(cells / SWEEP_CELLS)))
+        args = (targets, cond, coarse, max_points, refine, min_range_m)
     if j == 1:
         best, grid, s = best_single(geom, fixed, np.zeros((0, 3)), *args)
         sc, _ = score(fixed, best[None, None, :], targets, cond, min_range_m)
@@ -138,7 +148,6 @@ def search(
             best = (float(sc), free, rounds)
     assert best is not None
     sc, free, rounds = best
-    _, grid, s = best_single(geom, fixed, free[:-1], *args)
     return {"free": free, "score_m": sc, "grid": grid, "grid_score_m": s, "rounds": rounds}
 
 
