@@ -181,3 +181,40 @@ def test_a_killed_run_recovers_by_itself(tmp_path):
     recovered, expected = _reports(work), _reports(runs["clean"])
     assert expected and recovered.keys() == expected.keys()
     assert recovered == expected  # the same machine: byte-identical
+
+
+def _running(pid: int) -> bool:
+    """True for a live process (not a zombie waiting to be reaped)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state not in ("Z", "X")
+
+
+def test_stopping_sightline_run_stops_snakemake_and_its_jobs(tmp_path):
+    from sightline.commands.run import descendants, other_snakemake_pids
+
+    work = _copy(tmp_path / "repo", ("common", "sessions", "io", "validation"))
+    for k in range(3):
+        shutil.copytree(BUNDLED, work / "raw" / f"bundled{k}")
+    spec = (BUNDLED / "session.yaml").read_text().replace("calibration:", "# calibration:")
+    for k in range(3):
+        (work / "raw" / f"bundled{k}" / "session.yaml").write_text(spec)
+    # the wrapper alone is signalled (not its group, as a service manager or `kill PID` does)
+    run = subprocess.Popen(
+        [str(BIN / "sightline"), "run", "-s", "Snakefile.part", "--cores", "1"],
+        cwd=work,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=_env(work),
+    )
+    _wait_for(work / "intermediate", 600, "*/*/logs/ingest.log")
+    under = descendants(run.pid)
+    assert under, "snakemake is not running under the wrapper"
+    run.send_signal(signal.SIGTERM)
+    assert run.wait(timeout=120) == 128 + signal.SIGTERM
+    time.sleep(1)
+    alive = [pid for pid in under if _running(pid)]
+    assert not alive, f"left running: {alive}"
+    assert other_snakemake_pids(work) == []
