@@ -45,8 +45,8 @@ import ellipse_coverage as ec  # noqa: E402
 
 from sightline.field.estimate import ellipse_scale  # noqa: E402
 from sightline.geodesy import enu_to_geodetic  # noqa: E402
-from sightline.plans.plan import plan  # noqa: E402
-from sightline.plans.predict import conditions_of, predict  # noqa: E402
+from sightline.plans.plan import plan, plan_conditions  # noqa: E402
+from sightline.plans.predict import predict  # noqa: E402
 from sightline.settings import Config  # noqa: E402
 from sightline.simulate import simulate_session, validate_scenario  # noqa: E402
 
@@ -136,9 +136,7 @@ def main() -> int:
     for name in PLANS:
         spec = plan_spec(name, averaged_s)
         result = plan(name, spec, config.planning, unc, inter)
-        cond = conditions_of(
-            spec["conditions"], config.planning, unc, inter.surveyed_sigma_m, inter.min_angle_deg
-        )
+        cond = plan_conditions(spec, config.planning, unc, inter)
         a_en = result.geom.fixed["A"][:2]
         best = result.placements[0]["free"][0, :2]
         r_a, b_a, lo, hi, motion = PLANS[name]

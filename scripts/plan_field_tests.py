@@ -91,8 +91,8 @@ def plan_of_session(sid: str, spec: dict[str, Any], scenario: dict[str, Any]) ->
 
 def main() -> int:
     from sightline.plans.geometry import plan_geometry
-    from sightline.plans.plan import plan
-    from sightline.plans.predict import conditions_of, predict
+    from sightline.plans.plan import plan, plan_conditions
+    from sightline.plans.predict import predict
     from sightline.settings import Config
 
     config = Config.from_mapping(yaml.safe_load((REPO / "config/config.yaml").read_text()))
@@ -110,13 +110,7 @@ def main() -> int:
         unc = config.metrics.uncertainty
         planned = plan(sid, p, config.planning, unc, config.intersection)
         geom = plan_geometry(p)
-        cond = conditions_of(
-            p["conditions"],
-            config.planning,
-            unc,
-            config.intersection.surveyed_sigma_m,
-            config.intersection.min_angle_deg,
-        )
+        cond = plan_conditions(p, config.planning, unc, config.intersection)
         fixed = [geom.fixed[o] for o in sorted(geom.fixed)]
         obs = np.array([[*fixed, [free_en[0], free_en[1], 0.0]]])
         pred = predict(obs, np.zeros(3), cond)

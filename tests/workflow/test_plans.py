@@ -4,12 +4,14 @@ In a copy of the repository without sessions (the rule files of sessions, studie
 size, field, plans and report): a valid ``raw/<p>/plan.yaml`` yields its map, a valid
 ``plan.geojson``, the table and an entry in the index; an invalid one is a failed plan whose
 outputs are failure records naming the key, listed on the index, and the rest of the run
-completes; a second run has nothing to do.
+completes; a field test whose folder holds a plan shows the plan's prediction beside its
+result; a second run has nothing to do.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -24,7 +26,14 @@ from sightline import failures
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("workflow_plans")]
 
-INCLUDES = ("common.smk", "sessions.smk", "studies.smk", "field.smk", "plans.smk", "report.smk")
+#: Every rule file but the benchmarks' (they read ../shared and take minutes).
+INCLUDES = tuple(
+    p.name for p in sorted((REPO_ROOT / "workflow" / "rules").glob("*.smk"))
+    if p.name != "benchmarks.smk"
+)  # fmt: skip
+#: A bundled field test (and its calibration sessions) that receives a plan in its folder.
+FIELD = "wachusett_90_user"
+CALIBRATIONS = ("mag_sweep_clean", "gyro_stationary")
 PLANS = "reports/plans"
 RUN = ("-s", "Snakefile.plans", "--cores", "2", "--configfile", "config/mini.yaml")
 
@@ -54,6 +63,12 @@ def workdir(tmp_path_factory) -> Path:
     spec["conditions"]["holding"] = "in_pocket"
     (raw / "bad").mkdir()
     (raw / "bad" / "plan.yaml").write_text(yaml.safe_dump(spec))
+    for sid in (FIELD, *CALIBRATIONS):
+        shutil.copytree(REPO_ROOT / "raw" / sid, raw / sid)
+    # the plan of the 90 degree test: A where it stood, B free on a ring at its range
+    plan = yaml.safe_load((REPO_ROOT / "raw" / "wachusett_plan" / "plan.yaml").read_text())
+    plan["free_observers"]["region"]["ring"] = {"min_range_m": 29.87, "max_range_m": 29.87}
+    (raw / FIELD / "plan.yaml").write_text(yaml.safe_dump(plan))
     mini = {"studies": tiny_studies(), "paths": {"raw_dir": "raw_plans"}}
     (dst / "config" / "mini.yaml").write_text(yaml.safe_dump(mini))
     return dst
@@ -98,6 +113,16 @@ def test_an_invalid_plan_fails_alone(workdir, built):
         assert failure["failed_stage"] == "plan"
         assert "key 'conditions.holding'" in failure["error"]
         assert "raw_plans/bad/plan.yaml" in failure["error"]
+
+
+def test_a_field_test_with_a_plan_shows_the_prediction(workdir, built):
+    page = (workdir / "reports" / "field_tests" / FIELD / "metrics.html").read_text()
+    assert "Planned (plan.yaml in this folder)" in page
+    assert "this session reports" in page
+    assert (workdir / PLANS / FIELD / "map.png").is_file()
+    geo = json.loads((workdir / PLANS / FIELD / "plan.geojson").read_text())
+    ring = next(f for f in geo["features"] if f["properties"]["role"] == "free_region")
+    assert ring["geometry"]["type"] == "LineString"  # a ring without width
 
 
 def test_second_run_has_nothing_to_do(workdir, built):

@@ -43,6 +43,16 @@ SESSIONS = {**SESSIONS, **RETRIED}
 # a record with today's config and session files.
 tag_config(config)
 register_sessions(SESSIONS)
+# Plans (raw/<p>/plan.yaml, workflow/rules/plans.smk): a field test whose folder holds a valid
+# plan shows the plan's prediction beside its result (field_metrics).
+PLANS = discover_plans(RAW)
+
+
+def plan_of(session):
+    """The valid plan.yaml spec in a session's folder, or None."""
+    found = PLANS.get(session)
+    return found.spec if found is not None and found.ok else None
+
 
 # Job sizes (docs/cluster.md, "Sizing jobs"): each stage declares `threads:` and
 # `resources:` (mem_mb in MB, runtime in minutes) measured with scripts/size_jobs.py; the

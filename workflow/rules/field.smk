@@ -140,6 +140,8 @@ rule field_metrics:
             "description",
             "calibration",
         ),
+        plan=lambda w: plan_of(w.session),
+        planning=config["planning"],
         code=code_of("sightline.adapters.field.reports:run_metrics"),
     run:
         run_stage(rule, input, output, params, wildcards, log, threads)

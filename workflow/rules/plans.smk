@@ -1,7 +1,6 @@
 # Planning family: every raw/<p>/plan.yaml is planned (docs/planning.md): where the free
 # observers should stand and the predicted 95 % ellipse, under reports/plans/<p>/. An
 # invalid plan.yaml fails its plan alone: its outputs are failure records naming the key.
-PLANS = discover_plans(RAW)
 PLAN_REPORTS = f"{REPORTS}/plans"
 
 

@@ -10,9 +10,10 @@ import yaml
 from shapely.geometry import shape
 from support import REPO_ROOT
 
-from sightline.plans.figures import nice_length, plan_figure
+from sightline.plans.figures import plan_figure
 from sightline.plans.geojson import level_polygons, plan_geojson, signed_area
 from sightline.plans.plan import TABLE_COLUMNS, placements_table, plan
+from sightline.report.figures import nice_length
 from sightline.settings.field import EstimateUncertainty, Intersection
 from sightline.settings.planning import Planning
 

@@ -16,7 +16,7 @@ import numpy as np
 from matplotlib.patches import Ellipse
 from numpy.typing import NDArray
 
-from sightline.report.figures import new_figure, save_figure
+from sightline.report.figures import map_axes, new_figure, save_figure
 
 #: Observer colours in the report's order (A red, B green, then others).
 OBSERVER_COLOURS = ("tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
@@ -59,8 +59,12 @@ def _scene_panel(
     stats: Mapping[str, Mapping[str, float]],
     main: str | None,
     truth_en: Sequence[float] | None,
+    planned: Mapping[str, float] | None = None,
 ) -> None:
-    """The scene: observer GPS clouds, lines to the mean, the main method's intersections."""
+    """The scene, in the map style of a plan (:mod:`sightline.plans.figures`): observer GPS
+    clouds, lines to the mean, the main method's intersections and the answer, the estimate
+    with its 95 % ellipse of the mean (and, with ``planned``, the plan's predicted one, dashed;
+    ``a_m, b_m, azimuth_deg``), a north arrow and a metre scale."""
     for i, (o, xy) in enumerate(sorted(observers.items())):
         c = OBSERVER_COLOURS[i % len(OBSERVER_COLOURS)]
         if len(xy):
@@ -81,9 +85,41 @@ def _scene_panel(
             label=f"{main} intersections",
         )
         m = stats[main]
-        ax.plot(m["mean_e_m"], m["mean_n_m"], "o", color="white", mec="black", ms=8, label="mean")
+        ax.plot(
+            m["mean_e_m"], m["mean_n_m"], "o", color="white", mec="black", ms=8, label="estimate"
+        )
+        centre = (m["mean_e_m"], m["mean_n_m"])
+        ell = [m.get(k) for k in ("ellipse95_a_m", "ellipse95_b_m", "ellipse95_azimuth_deg")]
+        patch = (
+            _ellipse_patch(centre, *ell, 1.0, "black") if all(v is not None for v in ell) else None
+        )
+        if patch is not None:
+            patch.set_linewidth(2.0)
+            patch.set_label("95 % ellipse of the estimate")
+            ax.add_patch(patch)
+        if planned is not None:
+            pp = _ellipse_patch(
+                centre, planned["a_m"], planned["b_m"], planned["azimuth_deg"], 1.0, "tab:orange"
+            )
+            if pp is not None:
+                pp.set_linestyle("--")
+                pp.set_label("planned 95 % ellipse (plan.yaml)")
+                ax.add_patch(pp)
     _marker_truth(ax, truth_en)
-    ax.set_title("scene")
+    ax.set_title("scene: the answer and its 95 % ellipse of the mean")
+    _square_map(ax)
+
+
+def _square_map(ax) -> None:
+    """Equal, square limits about everything drawn (with a margin), with the map furniture."""
+    ax.autoscale_view()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    for p in ax.patches:
+        ext = p.get_extents().transformed(ax.transData.inverted())
+        x0, x1, y0, y1 = min(x0, ext.x0), max(x1, ext.x1), min(y0, ext.y0), max(y1, ext.y1)
+    half = 0.55 * max(x1 - x0, y1 - y0, 1.0)
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    map_axes(ax, (cx - half, cx + half), (cy - half, cy + half))
 
 
 def _predicted_patch(
@@ -143,6 +179,7 @@ def session_figure(
     truth_en: Sequence[float] | None,
     confidence: float,
     primary: str = "2d",
+    planned: Mapping[str, float] | None = None,
 ) -> Path:
     """Scene and zoom of one field test.
 
@@ -165,15 +202,18 @@ def session_figure(
         Probability of the drawn ellipses.
     primary : str
         Method shown in the scene panel (the report's field method by default).
+    planned : mapping, optional
+        The plan's predicted 95 % ellipse (``a_m, b_m, azimuth_deg``) at the session's
+        places, drawn dashed about the estimate (:func:`sightline.plans.plan.session_prediction`).
     """
     fig, (ax0, ax1) = new_figure(12.0, 5.6, ncols=2, layout="constrained")
     main = primary if primary in clouds else next(iter(clouds), None)
-    _scene_panel(ax0, observers, clouds, stats, main, truth_en)
+    _scene_panel(ax0, observers, clouds, stats, main, truth_en, planned)
     _zoom_panel(ax1, clouds, stats, main, truth_en, confidence)
+    ax1.set_aspect("equal", adjustable="datalim")
+    ax1.set_xlabel("east (m)")
+    ax1.set_ylabel("north (m)")
     for ax in (ax0, ax1):
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.set_xlabel("east (m)")
-        ax.set_ylabel("north (m)")
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=7, loc="best")
     fig.suptitle(title)

@@ -60,8 +60,10 @@ def intersection_clouds(
     clouds : mapping method -> ndarray (E, 2)
         East / north, m, about ``ref_enu``.
     stats : mapping method -> dict
-        ``mean_e_m, mean_n_m`` (m, about ``ref_enu``), the observed ellipse and ``abs_error_m``
-        of the metrics row, and ``pred_cov_en_m2`` (2x2, m^2: the mean covariance).
+        ``mean_e_m, mean_n_m`` (m, about ``ref_enu``), the observed ellipse, ``abs_error_m``
+        and the 95 % ellipse of the mean (``ellipse95_a_m, ellipse95_b_m,
+        ellipse95_azimuth_deg``) of the metrics row, and ``pred_cov_en_m2`` (2x2, m^2: the
+        epochs' mean first-order covariance).
     """
     clouds, stats = {}, {}
     gsel = sols.filter(
@@ -78,6 +80,7 @@ def intersection_clouds(
             "ellipse_b_m": m["ellipse_b_m"],
             "ellipse_azimuth_deg": m["ellipse_azimuth_deg"],
             "abs_error_m": m["abs_error_m"],
+            **{k: m.get(k) for k in ("ellipse95_a_m", "ellipse95_b_m", "ellipse95_azimuth_deg")},
             "pred_cov_en_m2": [
                 [g["cov_ee_m2"].mean(), g["cov_en_m2"].mean()],
                 [g["cov_en_m2"].mean(), g["cov_nn_m2"].mean()],

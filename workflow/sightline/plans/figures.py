@@ -3,13 +3,12 @@ contours, the target (point or area), the fixed observers, the best placements, 
 arrow and a metre scale, on a local ENU grid in metres (east right, north up, equal scale)
 about the target's centre.
 
-:func:`map_axes` draws the map's furniture (north arrow, metre scale, equal axes) for any
-ENU figure of the same style (the field-test page's answer uses it too).
+:func:`sightline.report.figures.map_axes` draws the map's furniture (north arrow, metre
+scale, equal axes); the field-test page's scene uses it too.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -19,42 +18,7 @@ from matplotlib.ticker import FuncFormatter
 
 from sightline.field.figures import OBSERVER_COLOURS
 from sightline.plans.plan import PlanResult
-from sightline.report.figures import new_figure, save_figure
-
-#: Scale-bar lengths (m) the map chooses from (about a fifth of its width).
-NICE_M = (1, 2, 5, 10, 20, 25, 50, 100, 200, 250, 500, 1000, 2000, 2500, 5000, 10000)
-
-
-def nice_length(width_m: float) -> float:
-    """The scale bar's length: the longest of ``NICE_M`` within a fifth of ``width_m``."""
-    fits = [v for v in NICE_M if v <= width_m / 5]
-    return float(fits[-1] if fits else NICE_M[0])
-
-
-def map_axes(ax, xlim: Sequence[float], ylim: Sequence[float]) -> None:
-    """Equal axes in metres with a north arrow (top left) and a metre scale (bottom left)."""
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
-    ax.set_aspect("equal")
-    ax.set_xlabel("east (m)")
-    ax.set_ylabel("north (m)")
-    w, h = xlim[1] - xlim[0], ylim[1] - ylim[0]
-    x0, y0 = xlim[0] + 0.06 * w, ylim[1] - 0.16 * h
-    ax.annotate(
-        "N",
-        xy=(x0, y0 + 0.1 * h),
-        xytext=(x0, y0),
-        ha="center",
-        va="top",
-        fontsize=12,
-        fontweight="bold",
-        arrowprops={"arrowstyle": "-|>", "color": "black", "lw": 2},
-        zorder=8,
-    )
-    bar = nice_length(w)
-    bx, by = xlim[0] + 0.05 * w, ylim[0] + 0.05 * h
-    ax.plot([bx, bx + bar], [by, by], color="black", lw=4, solid_capstyle="butt", zorder=8)
-    ax.text(bx + bar / 2, by + 0.015 * h, f"{bar:g} m", ha="center", va="bottom", zorder=8)
+from sightline.report.figures import map_axes, new_figure, save_figure
 
 
 def plan_figure(path: str | Path, result: PlanResult) -> Path:

@@ -77,6 +77,22 @@ def _map_grid(geom: PlanGeometry, best: F64, resolution_m: float) -> tuple[F64, 
     return np.arange(lo[0], hi[0] + step, step), np.arange(lo[1], hi[1] + step, step)
 
 
+def plan_conditions(
+    spec: Mapping[str, Any],
+    planning: Planning,
+    uncertainty: EstimateUncertainty,
+    intersection: Intersection,
+) -> Conditions:
+    """The plan's stated conditions resolved with the config (:func:`conditions_of`)."""
+    return conditions_of(
+        spec.get("conditions"),
+        planning,
+        uncertainty,
+        intersection.surveyed_sigma_m,
+        intersection.min_angle_deg,
+    )
+
+
 def plan(
     name: str,
     spec: Mapping[str, Any],
@@ -86,13 +102,7 @@ def plan(
 ) -> PlanResult:
     """Plan one test: search, rank placements, map the error (see the module doc)."""
     geom = plan_geometry(spec)
-    cond = conditions_of(
-        spec.get("conditions"),
-        planning,
-        uncertainty,
-        intersection.surveyed_sigma_m,
-        intersection.min_angle_deg,
-    )
+    cond = plan_conditions(spec, planning, uncertainty, intersection)
     res_m = float(spec["free_observers"].get("resolution_m", planning.resolution_m))
     targets = geom.target_points(planning.area_samples)
     dense = geom.target_points(planning.area_samples * 20)
@@ -211,3 +221,33 @@ def placements_table(result: PlanResult) -> pl.DataFrame:
             )
     schema = {c: pl.Float64 for c in TABLE_COLUMNS} | {"rank": pl.Int64, "observer": pl.String}
     return pl.DataFrame(rows, schema=schema)
+
+
+def session_prediction(
+    spec: Mapping[str, Any],
+    observers_en: Mapping[str, F64],
+    target_en: F64,
+    planning: Planning,
+    uncertainty: EstimateUncertainty,
+    intersection: Intersection,
+) -> dict[str, float]:
+    """The plan's prediction for the session recorded in its folder: the predicted 95 %
+    ellipse (``a_m``, ``b_m``, ``azimuth_deg``) and crossing angle (``angle_deg``) with the
+    observers where they stood (``observers_en`` {id: (east, north) m}, any frame) and the
+    target at ``target_en`` (same frame), under the plan's stated conditions; and the plan's
+    best placement's ellipse (``plan_a_m``, ``plan_b_m``)."""
+    cond = plan_conditions(spec, planning, uncertainty, intersection)
+    t = np.asarray(target_en, float)[:2]
+    obs = np.array(
+        [[[*(np.asarray(p, float)[:2] - t), 0.0] for _, p in sorted(observers_en.items())]]
+    )
+    pred = predict(obs, np.zeros(3), cond)
+    best = plan("session", spec, planning, uncertainty, intersection).placements[0]
+    return {
+        "a_m": float(pred["a_m"][0]),
+        "b_m": float(pred["b_m"][0]),
+        "azimuth_deg": float(pred["azimuth_deg"][0]),
+        "angle_deg": float(pred["angle_deg"][0]),
+        "plan_a_m": best["a_m"],
+        "plan_b_m": best["b_m"],
+    }

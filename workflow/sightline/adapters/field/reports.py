@@ -87,10 +87,47 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         clouds, stats = sc.intersection_clouds(sols, metrics, ref, jset)
         title = sc.session_title(wildcards.session, sess.get("description"))
         confidence = float(cfg.ellipse_confidence)
-        fig.session_figure(output.figure, title, obs_xy, clouds, stats, truth, confidence)
+        planned = _planned(params, obs_xy, clouds, stats, truth, cfg, isect)
+        fig.session_figure(
+            output.figure, title, obs_xy, clouds, stats, truth, confidence, planned=planned
+        )
         page = pages.metrics_page(wildcards.session, sess.get("description"), comp, metrics, obs)
+        if planned is not None:
+            page.notes.append(_planned_note(planned, stats.get("2d")))
         _write_page(output.metrics_html, page, output.figure)
         logger.info("wrote metrics for %d solution groups", metrics.height)
+
+
+def _planned(params, obs_xy, clouds, stats, truth, cfg, isect) -> dict | None:
+    """The prediction of the plan in the session's folder (``params.plan``: its valid
+    ``plan.yaml``, else None) at the observers' mean GPS places, about the target (the
+    estimate of the 2-D method without one); None without a plan or an estimate."""
+    spec = param(params, "plan", None)
+    if not spec or "2d" not in clouds or not all(len(xy) for xy in obs_xy.values()):
+        return None
+    from sightline.plans.plan import session_prediction
+    from sightline.settings.planning import Planning
+
+    places = {o: xy.mean(axis=0) for o, xy in obs_xy.items()}
+    m = stats["2d"]
+    target = truth if truth is not None else (m["mean_e_m"], m["mean_n_m"])
+    planning = Planning.from_mapping(dict(param(params, "planning")), "planning")
+    return session_prediction(spec, places, target, planning, cfg.uncertainty, isect)
+
+
+def _planned_note(planned: Mapping[str, float], result: Mapping[str, float] | None) -> str:
+    got = ""
+    if result is not None and result.get("ellipse95_a_m") is not None:
+        got = (
+            f"; this session reports {result['ellipse95_a_m']:.1f} x "
+            f"{result['ellipse95_b_m']:.1f} m (2d)"
+        )
+    return (
+        f"Planned (plan.yaml in this folder): at the observers' places and crossing angle "
+        f"{planned['angle_deg']:.0f} deg the plan predicted a 95 % ellipse of "
+        f"{planned['a_m']:.1f} x {planned['b_m']:.1f} m{got}; the plan's best placement "
+        f"would give {planned['plan_a_m']:.1f} x {planned['plan_b_m']:.1f} m."
+    )
 
 
 def failed_stages(
