@@ -167,7 +167,12 @@ def make_probes(work: Path, outside: Path) -> dict[str, int]:
 
 
 class PeakMemory:
-    """The largest total RSS of a process and everything under it, sampled every 0.2 s."""
+    """The largest total memory of a process and everything under it, sampled every 0.2 s.
+
+    Each process counts its proportional set size (``Pss`` of ``/proc/<pid>/smaps_rollup``):
+    pages shared by several processes (the forkserver's, which its children share) are
+    divided among them, so the sum is the memory the run holds, not more.
+    """
 
     def __init__(self, pid: int):
         self.pid, self.peak, self._stop = pid, 0, threading.Event()
@@ -176,10 +181,13 @@ class PeakMemory:
 
     def _rss(self, pid: int) -> int:
         try:
-            with open(f"/proc/{pid}/statm") as fh:
-                return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+            with open(f"/proc/{pid}/smaps_rollup") as fh:
+                for line in fh:
+                    if line.startswith("Pss:"):
+                        return int(line.split()[1]) * 1024
         except (OSError, ValueError, IndexError):
-            return 0
+            pass
+        return 0
 
     def _run(self) -> None:
         while not self._stop.wait(0.2):
@@ -193,7 +201,8 @@ class PeakMemory:
 
 
 def sightline_run(work: Path, timeout: float = RUN_LIMIT_S) -> tuple[int, str, float, int]:
-    """``sightline run`` in ``work``: exit status, output, seconds, peak total RSS (bytes)."""
+    """``sightline run`` in ``work``: exit status, output, seconds, peak total memory (bytes,
+    :class:`PeakMemory`)."""
     started = time.monotonic()
     with open(work / "run-output.txt", "w") as out:
         proc = subprocess.Popen(
@@ -229,12 +238,12 @@ def test_hostile_inputs_fail_alone_within_bounds(tmp_path):
     rc, out, seconds, peak = sightline_run(work)
     children_max = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
     print(
-        f"hostile run: {seconds:.0f} s, peak total RSS {peak / GB:.2f} GB "
-        f"(largest process {children_max / GB:.2f} GB)"
+        f"hostile run: {seconds:.0f} s, peak memory of the run {peak / GB:.2f} GB (PSS summed "
+        f"over its processes; largest process reaped {children_max / GB:.2f} GB RSS)"
     )
     assert rc == 3, out[-5000:]
     assert seconds < RUN_LIMIT_S
-    assert peak < MEMORY_LIMIT, f"peak total RSS {peak / GB:.2f} GB"
+    assert peak < MEMORY_LIMIT, f"peak memory of the run {peak / GB:.2f} GB"
     assert (work / "reports" / "index.html").is_file()
     failed = summary_failures(work)
     for session in bundled:
