@@ -51,6 +51,14 @@ from sightline.settings import Config  # noqa: E402
 from sightline.simulate import simulate_session, validate_scenario  # noqa: E402
 
 SITE = ec.SITE
+#: Columns of the session's metrics row kept beside the prediction (what its ellipse is made of).
+DIAGNOSTICS = (
+    "sigma_scatter_m",
+    "sigma_position_bias_m",
+    "sigma_heading_bias_m",
+    "ellipse95_dof",
+    "scatter_batches",
+)
 #: A poor placement: B on the ring's far edge, this crossing angle from A's line of sight.
 POOR_CROSSING_DEG = 25.0
 #: name -> (A's range m, A's bearing from the target deg, ring min, ring max m, motion)
@@ -125,12 +133,18 @@ def main() -> int:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--duration-s", type=float, default=30.0)
     ap.add_argument("--out", type=Path, default=REPO / "reports" / "plan_coverage")
+    ap.add_argument("--keep", type=Path, default=None, help="work folder to keep (new)")
     args = ap.parse_args()
     config = Config.from_mapping(yaml.safe_load((REPO / "config" / "config.yaml").read_text()))
     unc, inter = config.metrics.uncertainty, config.intersection
     averaged_s = args.duration_s - 6.0  # the window [4, duration - 2]
-    tmp = tempfile.TemporaryDirectory(prefix="sightline_plan_coverage_")
-    work = Path(tmp.name)
+    tmp = None
+    if args.keep:
+        work = args.keep
+        work.mkdir(parents=True, exist_ok=False)
+    else:
+        tmp = tempfile.TemporaryDirectory(prefix="sightline_plan_coverage_")
+        work = Path(tmp.name)
     ec.prepare(work, 0, args.seed, args.duration_s)  # the pipeline and calibration sessions
     rows, i = [], 0
     for name in PLANS:
@@ -176,11 +190,16 @@ def main() -> int:
         )
         err = np.array([sel["error_e_m"][0], sel["error_n_m"][0]], float)
         scale = ellipse_scale(err, r["pred_a_m"], r["pred_b_m"], r["pred_azimuth_deg"])
+        own = [
+            float(sel[c][0]) for c in ("ellipse95_a_m", "ellipse95_b_m", "ellipse95_azimuth_deg")
+        ]
         out.append(
             {
                 **r,
                 "error_m": float(np.hypot(*err)),
-                "session_a_m": float(sel["ellipse95_a_m"][0]),
+                "session_a_m": own[0],
+                "session_scale_to_truth": ellipse_scale(err, *own),
+                **{c: float(sel[c][0]) for c in DIAGNOSTICS},
                 "scale_to_truth": scale if np.isfinite(scale) else float("inf"),
                 "inside": bool(scale <= 1.0),
             }
@@ -191,6 +210,7 @@ def main() -> int:
     k, n = int(res["inside"].sum()), res.height
     lo_ci, hi_ci = ec.clopper_pearson(k, n)
     scale95 = ec.scale_quantile(res["scale_to_truth"].to_numpy())
+    own_k = int((res["session_scale_to_truth"] <= 1.0).sum())
     med = {
         g: float(res.filter(pl.col("placement") == g)["error_m"].median())
         for g in ("recommended", "poor")
@@ -211,7 +231,8 @@ def main() -> int:
             f"Truth inside the plan's predicted 95 % ellipse: {k} of {n} ({k / n:.1%}, "
             f"Clopper-Pearson 95 % {lo_ci:.1%}-{hi_ci:.1%}); scale for exactly 95 %: "
             f"{scale95:.3f}. Median error: recommended {med['recommended']:.2f} m, poor "
-            f"{med['poor']:.2f} m.",
+            f"{med['poor']:.2f} m. The sessions' own 95 % ellipses (metrics.csv) hold the "
+            f"truth in {own_k} of {n}.",
             "",
             ec.markdown(by),
         ]
@@ -219,7 +240,8 @@ def main() -> int:
     (args.out / "coverage.md").write_text(text + "\n")
     figure(res, args.out / "coverage.png")
     print(text)
-    tmp.cleanup()
+    if tmp is not None:
+        tmp.cleanup()
     return 0
 
 

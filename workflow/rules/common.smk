@@ -45,7 +45,7 @@ tag_config(config)
 register_sessions(SESSIONS)
 # Plans (raw/<p>/plan.yaml, workflow/rules/plans.smk): a field test whose folder holds a valid
 # plan shows the plan's prediction beside its result (field_metrics).
-PLANS = discover_plans(RAW)
+PLANS = discover_plans(RAW, config)
 
 
 def plan_of(session):

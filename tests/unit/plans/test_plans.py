@@ -198,3 +198,18 @@ def test_a_single_observer_is_no_plan(tmp_path):
     (tmp_path / "p").mkdir()
     (tmp_path / "p" / "plan.yaml").write_text(yaml.safe_dump(spec))
     assert "free_observers.count" in discover_plans(tmp_path)["p"].error
+
+
+def test_plan_files_are_read_within_the_limits(tmp_path):
+    big = tmp_path / "big"
+    big.mkdir()
+    text = yaml.safe_dump(ring_plan(100.0, 100.0))
+    (big / "plan.yaml").write_text(text + "#" * 2000 + "\n")
+    alias = tmp_path / "alias"
+    alias.mkdir()
+    (alias / "plan.yaml").write_text(
+        "fixed_observers:\n  A: &a {lat: 42.0, lon: -71.0}\n  C: *a\n" + text
+    )
+    plans = discover_plans(tmp_path, max_bytes=1000)
+    assert "over the limit" in plans["big"].error or "larger than" in plans["big"].error
+    assert "anchors" in plans["alias"].error

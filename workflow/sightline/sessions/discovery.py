@@ -634,29 +634,49 @@ def validate_plan_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> dict
     return spec
 
 
-def load_plan(folder: Path, schema: Mapping[str, Any] | None = None) -> PlanFile:
-    """Load one plan folder's ``plan.yaml``; never raises, the error is kept on the plan."""
+def load_plan(
+    folder: Path,
+    schema: Mapping[str, Any] | None = None,
+    max_bytes: int | None = None,
+    within: Path | None = None,
+) -> PlanFile:
+    """Load one plan folder's ``plan.yaml``; never raises, the error is kept on the plan.
+
+    Read as a ``session.yaml`` is (:func:`load_session`): within ``max_bytes``, a regular
+    file, no anchors, a symbolic link of the folder resolving inside ``within``.
+    """
     folder = Path(folder)
-    if not SESSION_ID.match(folder.name):
+    if not SESSION_ID.fullmatch(folder.name):
         return PlanFile(
             folder.name,
             folder,
-            error=f"{folder}: plan id '{folder.name}' must use only letters, digits, _ and -",
+            error=f"{folder}: plan id {folder.name!r} must use only letters, digits, _ and -",
         )
     path = folder / PLAN_FILE
     try:
-        spec = validate_plan_spec(path, read_yaml(path), schema or load_schema("plan.schema.yaml"))
+        if within is not None and folder.is_symlink():
+            resolved_inside(folder, within, "plan folder")
+        spec = validate_plan_spec(
+            path, read_yaml(path, max_bytes, folder), schema or load_schema("plan.schema.yaml")
+        )
     except SessionError as exc:
         return PlanFile(folder.name, folder, error=str(exc))
+    except Exception as exc:  # noqa: BLE001 (one plan's file must never stop the others)
+        return PlanFile(folder.name, folder, error=unexpected(path, exc))
     return PlanFile(folder.name, folder, spec=spec)
 
 
-def discover_plans(raw_dir: str | Path) -> dict[str, PlanFile]:
+def discover_plans(
+    raw_dir: str | Path, config: Mapping[str, Any] | None = None, max_bytes: int | None = None
+) -> dict[str, PlanFile]:
     """Every plan under ``raw_dir`` (folders holding ``plan.yaml``), keyed by id, sorted; read
-    as session files are (:func:`read_yaml`) and validated at parse time, light."""
+    as session files are (:func:`load_plan`; ``max_bytes`` default the config's
+    ``limits.session_yaml_max_bytes``) and validated at parse time, light."""
     raw_dir = Path(raw_dir)
     if not raw_dir.is_dir():
         return {}
+    if max_bytes is None:
+        max_bytes = ((config or {}).get("limits") or {}).get("session_yaml_max_bytes")
     schema = load_schema("plan.schema.yaml")
-    found = sorted(p.parent for p in raw_dir.glob(f"*/{PLAN_FILE}"))
-    return {folder.name: load_plan(folder, schema) for folder in found}
+    found = sorted(p for p in raw_dir.iterdir() if p.is_dir() and os.path.lexists(p / PLAN_FILE))
+    return {folder.name: load_plan(folder, schema, max_bytes, raw_dir) for folder in found}
