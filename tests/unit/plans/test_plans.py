@@ -213,3 +213,47 @@ def test_plan_files_are_read_within_the_limits(tmp_path):
     plans = discover_plans(tmp_path, max_bytes=1000)
     assert "over the limit" in plans["big"].error or "larger than" in plans["big"].error
     assert "anchors" in plans["alias"].error
+
+
+@pytest.mark.parametrize("resolution_m", [1e-300, 1e-6])
+def test_absurd_resolutions_fail_before_allocating(resolution_m):
+    for region in (Region("ring", 10.0, 5000.0), plan_geometry(_box_spec()).region):
+        with pytest.raises(SightlineError, match="resolution_m"):
+            region.grid(resolution_m, 10**6)
+
+
+def _box_spec() -> dict:
+    spec = ring_plan(100.0, 100.0)
+    d = 200.0 / M_PER_DEG_LAT
+    spec["free_observers"]["region"] = {
+        "box": {"south": LAT - d, "north": LAT + d, "west": LON + d, "east": LON + 2 * d}
+    }
+    return spec
+
+
+def test_polygon_target_polygon_region_two_free():
+    d = 60.0 / M_PER_DEG_LAT
+    spec = ring_plan(100.0, 100.0, count=2)
+    spec["target"] = {
+        "polygon": {
+            "type": "Polygon",
+            "coordinates": [[[LON - d, LAT - d], [LON + d, LAT - d], [LON, LAT + d],
+                             [LON - d, LAT - d]]],
+        }
+    }  # fmt: skip
+    r = 6 * d
+    spec["free_observers"]["region"] = {
+        "polygon": {
+            "type": "Polygon",
+            "coordinates": [[[LON + r / 3, LAT - r], [LON + r, LAT - r], [LON + r, LAT + r],
+                             [LON - r, LAT + r], [LON - r, LAT + r / 3], [LON + r / 3, LAT - r]]],
+        }
+    }  # fmt: skip
+    geom = plan_geometry(spec)
+    assert geom.target_kind == "polygon"
+    pts = geom.target_points(9)
+    assert points_in_polygon(pts[1:, :2] * 0.999, list(geom.target_rings)).all()
+    res = search(geom, pts[:3], conditions(), 40.0, 10**6, 2, 2.0)
+    assert res["free"].shape == (2, 3)
+    assert geom.region.contains(res["free"][:, :2]).all()
+    assert np.isfinite(res["score_m"])

@@ -71,15 +71,21 @@ class Region:
         for a ring (ranges every ``resolution_m``, arcs every ``resolution_m``), a square grid
         for a polygon. Raises naming ``resolution_m`` when more than ``max_points``."""
         if self.kind == "ring":
-            n_r = max(1, int(np.floor((self.max_m - self.min_m) / resolution_m)) + 1)
+            with np.errstate(over="ignore"):
+                rings = np.floor((self.max_m - self.min_m) / resolution_m) + 1
+                arc = 2 * np.pi * self.max_m / resolution_m
+                self._check(float(rings * max(arc, 8.0)), resolution_m, max_points)  # a bound
+            n_r = max(1, int(rings))
             ranges = np.linspace(self.min_m, self.max_m, n_r) if n_r > 1 else [self.min_m]
             count = sum(max(8, int(np.ceil(2 * np.pi * r / resolution_m))) for r in ranges)
             self._check(count, resolution_m, max_points)
             return np.concatenate([_circle(r, resolution_m) for r in ranges])
         e0, e1, n0, n1 = self.extent()
-        ne = int(np.floor((e1 - e0) / resolution_m)) + 1
-        nn = int(np.floor((n1 - n0) / resolution_m)) + 1
-        self._check(ne * nn, resolution_m, max_points)
+        with np.errstate(over="ignore"):
+            span_e = np.floor((e1 - e0) / resolution_m) + 1
+            span_n = np.floor((n1 - n0) / resolution_m) + 1
+            self._check(float(span_e * span_n), resolution_m, max_points)
+        ne, nn = int(span_e), int(span_n)
         e = e0 + (e1 - e0 - (ne - 1) * resolution_m) / 2 + resolution_m * np.arange(ne)
         n = n0 + (n1 - n0 - (nn - 1) * resolution_m) / 2 + resolution_m * np.arange(nn)
         ee, nn_ = np.meshgrid(e, n)
@@ -103,10 +109,10 @@ class Region:
         return pts[self.contains(pts)]
 
     @staticmethod
-    def _check(count: int, resolution_m: float, max_points: int) -> None:
-        if count > max_points:
+    def _check(count: float, resolution_m: float, max_points: int) -> None:
+        if not count <= max_points:
             raise SightlineError(
-                f"key 'free_observers.resolution_m': {resolution_m} m makes {count} candidate "
+                f"key 'free_observers.resolution_m': {resolution_m} m makes {count:.3g} candidate "
                 f"placements, above planning.max_grid_points {max_points}; choose a coarser one"
             )
 
