@@ -23,7 +23,7 @@ from pathlib import Path
 import polars as pl
 import pytest
 import yaml
-from support import TEST_DATA, copy_repo, tiny_studies
+from support import TEST_DATA, copy_repo, planned_jobs, tiny_studies
 
 from sightline import failures
 
@@ -235,3 +235,43 @@ def test_snakemake_report(workdir, built):
         assert text in page, text
     # a caption rendered with the run's config (tiny studies: 400 draws)
     assert "400 draws per configuration" in page
+
+
+BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
+    f"{n}: &{n} [*{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}, *{p}]\n"
+    for p, n in zip("abcdefgh", "bcdefghi", strict=True)
+)
+
+
+def test_the_index_and_summary_are_the_run_s_sessions(workdir, built, tmp_path):
+    """In a copy of the built tree: a session removed from ``raw/`` leaves the summary and the
+    index on the next run (its report folders are named as orphaned, not linked); an alias
+    bomb and a FIFO ``session.yaml`` added meanwhile fail alone at ``check_session``."""
+    import os
+    import shutil
+
+    work = tmp_path / "copy"
+    shutil.copytree(workdir, work, symlinks=True)
+    raw = work / "raw_mini"
+    assert (work / "reports/field_tests/same_log/metrics.html").is_file()
+    shutil.rmtree(raw / "same_log")
+    (raw / "bomb").mkdir()
+    (raw / "bomb" / "session.yaml").write_text(FIELD.format(a="A.txt", b="B.txt") + BOMB)
+    (raw / "fifo").mkdir()
+    os.mkfifo(raw / "fifo" / "session.yaml")
+    dry = check(snakemake(work, *MINI, "--dry-run"), status=0)
+    assert {"field_summary", "index"} <= {rule for rule, _ in planned_jobs(dry)}
+    out = check(snakemake(work, *MINI, timeout=600))
+    summary = pl.read_csv(work / "reports/field_tests/summary.csv", infer_schema_length=None)
+    assert "same_log" not in set(summary["session"])
+    rows = {r["session"]: r for r in summary.iter_rows(named=True)}
+    assert rows["bomb"]["failed_stage"] == "check_session" and "aliases" in rows["bomb"]["error"]
+    assert "raw_mini/bomb/session.yaml" in rows["bomb"]["error"]
+    assert "a FIFO (named pipe), not a regular file" in rows["fifo"]["error"]
+    assert "FAILED session fifo at stage check_session" in out
+    index = (work / "reports/index.html").read_text()
+    assert "Orphaned outputs" in index and "<code>field_tests/same_log/</code>" in index
+    assert 'href="field_tests/same_log/' not in index and "sessions/same_log/" in index
+    assert 'href="sessions/same_log/' not in index
+    assert 'href="sessions/cut_gz/' in index  # a failed session of the run is still listed
+    assert NOTHING in check(snakemake(work, *MINI), status=0)

@@ -3,6 +3,7 @@
 # last, so that the index's input (every target the other rule files registered in TARGETS)
 # is complete; the index is registered last, which puts it in `rule all`.
 INDEX_HTML = f"{REPORTS}/index.html"
+FIELD_SUMMARY_CSV = f"{FIELD_REPORTS}/summary.csv"
 
 
 # cheap rules (they read every other result, or only what planning found): on a cluster they
@@ -54,7 +55,10 @@ TARGETS.extend([f"{REPORTS}/paper_comparison.csv", f"{REPORTS}/paper_comparison.
 
 rule index:
     input:
-        lambda wildcards: sorted(set(all_targets()) - {INDEX_HTML}),
+        summary=FIELD_SUMMARY_CSV,
+        reports=lambda wildcards: sorted(
+            set(all_targets()) - {INDEX_HTML, FIELD_SUMMARY_CSV}
+        ),
     output:
         INDEX_HTML,
     log:
@@ -64,6 +68,9 @@ rule index:
         mem_mb=500,
         runtime=5,
     params:
+        # every session of this run: the index lists their outputs only, and names the
+        # folders of removed sessions as orphaned (a removed session reruns the index)
+        sessions=sorted(SESSIONS),
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),
         code=code_of("sightline.adapters.report:run_index"),

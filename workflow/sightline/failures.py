@@ -101,7 +101,7 @@ def read(path: str | Path) -> dict[str, Any] | None:
     """The failure record an artifact carries, or ``None`` for a normal artifact."""
     path = Path(path)
     try:
-        if path.is_dir() or not path.exists():
+        if not path.is_file():  # a folder, nothing, or a FIFO / device: never opened
             return None
         if path.suffix == ".json":
             return _read_json(path)

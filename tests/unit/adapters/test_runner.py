@@ -104,3 +104,15 @@ def test_csv_failure_cells_are_not_formulas(tmp_path: Path):
     failures.write(tmp_path / "f.csv", failures.record("x", "=HYPERLINK(1)", "s"), {})
     assert "'=HYPERLINK" in (tmp_path / "f.csv").read_text()
     assert failures.read(tmp_path / "f.csv")["error"].endswith("=HYPERLINK(1)")
+
+
+def test_a_fifo_or_device_input_is_never_opened_to_look_for_a_failure(tmp_path):
+    """check_session's input may be a FIFO session.yaml (it fails at discovery): looking for
+    an upstream failure record must not block on it, nor read a device without end."""
+    import os
+
+    os.mkfifo(tmp_path / "session.yaml")
+    (tmp_path / "zero.json").symlink_to("/dev/zero")
+    assert failures.read(tmp_path / "session.yaml") is None
+    assert failures.read(tmp_path / "zero.json") is None
+    assert failures.first_failure([tmp_path / "session.yaml", tmp_path / "zero.json"]) is None

@@ -9,7 +9,7 @@ from types import SimpleNamespace
 import pytest
 
 from sightline.adapters import report as index_adapter
-from sightline.report.index import collect_reports, render_index, write_index
+from sightline.report.index import collect_reports, orphaned_folders, render_index, write_index
 
 PNG = b"\x89PNG\r\n\x1a\n" + b"\0" * 16
 
@@ -119,3 +119,38 @@ def test_index_names_simulated_sessions(tmp_path):
     assert text.index("<code>sim_a</code>") < text.index("<code>sim_b</code>")
     plain = write_index(tmp_path, tmp_path / "index.html").read_text()
     assert "Simulated data" not in plain
+
+
+def test_folders_of_sessions_not_in_the_run_are_orphaned_not_linked(tmp_path):
+    make_reports(tmp_path)
+    for rel in ("field_tests/gone/metrics.html", "calibration/gone/magnetometer.csv"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("<title>gone</title>")
+    assert orphaned_folders(tmp_path, ["s1", "s2"]) == ["calibration/gone", "field_tests/gone"]
+    assert orphaned_folders(tmp_path, ["s1"]) == [
+        "calibration/gone", "field_tests/gone", "sessions/s2",
+    ]  # fmt: skip
+    groups = collect_reports(tmp_path, sessions=["s1"])
+    assert [e.label for e in groups["sessions"]] == [
+        "sessions/s1/validation_A", "sessions/s1/validation_B",
+    ]  # fmt: skip
+    assert "calibration" not in groups
+    assert [e.label for e in groups["field_tests"]] == ["field_tests/my report"]
+    text = write_index(tmp_path, tmp_path / "index.html", sessions=["s1"]).read_text()
+    assert "Orphaned outputs" in text and "<li><code>field_tests/gone/</code></li>" in text
+    assert "gone/metrics.html" not in text and "sessions/s2/validation_A.html" not in text
+    everything = write_index(tmp_path, tmp_path / "index.html").read_text()
+    assert "Orphaned" not in everything and 'href="sessions/s2/validation_A.html"' in everything
+
+
+def test_adapter_reads_the_run_s_sessions_and_summary(tmp_path):
+    make_reports(tmp_path)
+    summary = tmp_path / "elsewhere.csv"
+    summary.write_text("session,method,status,failed_stage,error\ns1,,failed,pose,broken\n")
+    out = tmp_path / "index.html"
+    params = {"failed_sessions": {}, "simulated_sessions": [], "sessions": ["s1"]}
+    index_adapter.run_index(
+        {"summary": str(summary)}, [str(out)], params, [str(tmp_path / "index.log")]
+    )
+    text = out.read_text()
+    assert "<code>sessions/s2/</code>" in text and "pose: broken" in text

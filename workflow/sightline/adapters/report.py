@@ -21,22 +21,30 @@ from sightline.settings.studies import PaperComparison
 
 
 def run_index(input, output, params, log) -> None:
-    """List every file in the index's folder (``reports/``); the inputs are all other targets."""
+    """List the run's files in the index's folder (``reports/``); the inputs are all targets.
+
+    Inputs: ``summary`` (the field-test summary, built from the run's sessions) and every other
+    target. Params: ``sessions`` (every session id of the run: the folders of other sessions
+    under ``reports/`` are named as orphaned, not linked), ``failed_sessions``,
+    ``simulated_sessions``.
+    """
     with stage_log(log, "index") as logger:
         missing = [str(p) for p in input if not Path(p).exists()]
         if missing:  # cannot happen under snakemake; guards direct calls
             logger.warning("inputs missing: %s", ", ".join(missing))
         reports_dir = Path(output[0]).parent
-        summary = reports_dir / "field_tests" / "summary.csv"
-        failed = dict(params.failed_sessions or {})
+        summary = Path(param(input, "summary", reports_dir / "field_tests" / "summary.csv"))
+        failed = dict(param(params, "failed_sessions") or {})
         for f in failures.failed_sessions(summary):
             failed[f["session"]] = f"{f['failed_stage']}: {f['error']}"
+        sessions = param(params, "sessions", None)
         path = write_index(
             reports_dir,
             output[0],
             failed,
-            list(params.simulated_sessions or []),
+            list(param(params, "simulated_sessions") or []),
             answer=_summary_rows(summary),
+            sessions=None if sessions is None else list(sessions),
         )
         add_footer(path)
         stamp(path)

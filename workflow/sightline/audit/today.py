@@ -73,7 +73,11 @@ class Today:
         folder = Path(session_file).parent if session_file else None
         if folder is None:
             folder = Path(self.path_of("raw_dir", "raw")) / session
-        return load_session(folder, self.schema("session.schema.yaml"))
+        try:
+            limit = (self.config.get("limits") or {}).get("session_yaml_max_bytes")
+        except Unavailable:
+            limit = None  # the built-in limit
+        return load_session(folder, self.schema("session.schema.yaml"), limit)
 
     def _view(self, session: str | None, session_file: str | None) -> dict[str, Any]:
         """The config as ``session`` sees it today (the config itself for ``None``)."""

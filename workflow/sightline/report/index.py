@@ -7,13 +7,17 @@ any other folder alphabetically); top-level files join the group their name star
 ``paper_comparison.html``) or "other". Within a group, files sharing a folder and a stem
 (``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as thumbnails. The listing is
 sorted, so the same files give the same bytes.
+
+Given the run's sessions, the folders of a per-session group (``field_tests/<s>/``,
+``sessions/<s>/``, ...) whose session is not one of them (removed from ``raw/``) are left out
+of the listing and named, unlinked, as orphaned outputs.
 """
 
 from __future__ import annotations
 
 import html
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 from urllib.parse import quote
@@ -42,6 +46,8 @@ GROUP_TITLES = {
     "paper_comparison": "Comparison with the reference report",
     "other": "Other reports",
 }
+#: Groups whose sub-folders are named after a session (``<group>/<session>/...``).
+SESSION_GROUPS = ("field_tests", "sessions", "calibration", "gps_static")
 #: File kinds in the order their links are shown.
 KIND_ORDER = (".html", ".csv", ".png", ".svg", ".pdf", ".json", ".txt", ".md")
 IMAGE_SUFFIXES = (".png", ".svg")
@@ -104,8 +110,37 @@ def _html_title(path: Path) -> str | None:
     return title or None
 
 
+def _session_folder(rel: PurePosixPath) -> str | None:
+    """``<group>/<session>`` of a file inside a per-session folder, else None."""
+    if len(rel.parts) > 2 and rel.parts[0] in SESSION_GROUPS:
+        return f"{rel.parts[0]}/{rel.parts[1]}"
+    return None
+
+
+def orphaned_folders(reports_dir: str | Path, sessions: Collection[str]) -> list[str]:
+    """Per-session folders under ``reports_dir`` of sessions not in ``sessions``, sorted.
+
+    ``<group>/<name>`` relative to ``reports_dir`` (group one of :data:`SESSION_GROUPS`): the
+    outputs of a session that is no longer under ``raw/``.
+    """
+    root = Path(reports_dir)
+    known = set(sessions)
+    out = []
+    for group in SESSION_GROUPS:
+        folder = root / group
+        if folder.is_dir() and not folder.is_symlink():
+            out += [
+                f"{group}/{p.name}"
+                for p in folder.iterdir()
+                if p.is_dir() and not p.name.startswith(".") and p.name not in known
+            ]
+    return sorted(out)
+
+
 def collect_reports(
-    reports_dir: str | Path, exclude: Iterable[str | Path] = ()
+    reports_dir: str | Path,
+    exclude: Iterable[str | Path] = (),
+    sessions: Collection[str] | None = None,
 ) -> dict[str, list[Entry]]:
     """Report files under ``reports_dir``, grouped and sorted.
 
@@ -115,6 +150,9 @@ def collect_reports(
         The reports folder.
     exclude : iterable of path
         Files to leave out (the index page itself), absolute or relative to the working dir.
+    sessions : collection of str, optional
+        The run's session ids: files in the folders of other sessions
+        (:func:`orphaned_folders`) are left out. None: every file is listed.
 
     Returns
     -------
@@ -125,6 +163,7 @@ def collect_reports(
     """
     root = Path(reports_dir)
     skip = {Path(p).resolve() for p in exclude}
+    orphans = set(orphaned_folders(root, sessions)) if sessions is not None else set()
     entries: dict[tuple[str, str, str], Entry] = {}
     if root.is_dir():
         for path in sorted(root.rglob("*")):
@@ -133,6 +172,8 @@ def collect_reports(
                 continue
             if any(part.startswith(".") for part in rel.parts) or is_sidecar(rel):
                 continue  # hidden, or the provenance record of another file
+            if _session_folder(rel) in orphans:
+                continue  # the outputs of a session that is no longer in the run
             group = _group_of(rel)
             folder = str(rel.parent) if str(rel.parent) != "." else ""
             key = (group, folder, rel.stem)
@@ -242,13 +283,15 @@ def render_index(
     simulated_sessions: Sequence[str] = (),
     title: str = "Sightline reports",
     answer: Sequence[Mapping[str, str]] = (),
+    orphaned: Sequence[str] = (),
 ) -> str:
     """The index page's HTML text (deterministic for the same groups and failures).
 
     The page opens with the answer (``answer``: the rows of the field-test summary) and the
     sessions that failed, then lists every report. ``simulated_sessions`` (ids of sessions
     marked ``simulated: true``) are named in a notice: their results come from simulated
-    stand-in recordings, not real ones.
+    stand-in recordings, not real ones. ``orphaned`` (folders relative to ``reports/``, see
+    :func:`orphaned_folders`) are named without links.
     """
     n_files = sum(len(e.files) for entries in groups.values() for e in entries)
     body = [f"<h1>{html.escape(title)}</h1>", *_answer(answer)]
@@ -258,6 +301,15 @@ def render_index(
             f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
             for sid, msg in sorted(failed_sessions.items())
         ]
+        body.append("</ul>")
+    if orphaned:
+        body.append(
+            '<h2 id="orphaned">Orphaned outputs</h2><p class="note">These folders under '
+            "<code>reports/</code> hold the outputs of sessions that are no longer in "
+            "<code>raw/</code>; they are not part of this run and not listed below. Delete "
+            "them, or put the session back.</p><ul>"
+        )
+        body += [f"<li><code>{html.escape(f)}/</code></li>" for f in orphaned]
         body.append("</ul>")
     body += [
         f'<p class="note">Every report the pipeline made under <code>reports/</code>: '
@@ -306,16 +358,22 @@ def write_index(
     failed_sessions: Mapping[str, str] | None = None,
     simulated_sessions: Sequence[str] = (),
     answer: Sequence[Mapping[str, str]] = (),
+    sessions: Collection[str] | None = None,
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
     Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself;
-    ``answer`` (rows of the field-test summary) opens the page.
+    ``answer`` (rows of the field-test summary) opens the page. With ``sessions`` (the run's
+    session ids), the folders of other sessions are named as orphaned, not listed.
     """
     out_path = Path(out_path)
     if out_path.parent.resolve() != Path(reports_dir).resolve():
         raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
-    groups = collect_reports(reports_dir, exclude=[out_path])
+    groups = collect_reports(reports_dir, exclude=[out_path], sessions=sessions)
+    orphaned = orphaned_folders(reports_dir, sessions) if sessions is not None else []
+    page = render_index(
+        groups, failed_sessions, simulated_sessions, answer=answer, orphaned=orphaned
+    )
     out_path.parent.mkdir(parents=True, exist_ok=True)
-    out_path.write_text(render_index(groups, failed_sessions, simulated_sessions, answer=answer))
+    out_path.write_text(page)
     return out_path
