@@ -2,6 +2,7 @@
 # Every rule's run: block is run_stage(...) and its params include code=code_of(adapter):
 # the adapter is imported when the job runs, its code fingerprint is a param (code edits rerun
 # exactly the stages that run the edited module) and per-session failures become records.
+import os
 from pathlib import Path
 
 # Planning is light: at parse time the rule files import only these modules (session
@@ -13,6 +14,7 @@ from sightline.adapters.runner import run_stage
 from sightline.records import register_sessions, sidecar_path, tag_config, tagged
 from sightline.sessions.discovery import (
     SESSION_ID,
+    discover_plans,
     discover_sessions,
     load_schema,
     session_config,
@@ -30,11 +32,27 @@ SESSIONS = discover_sessions(
     CONFIG_SCHEMA,
     max_bytes=config["limits"]["session_yaml_max_bytes"],
 )
+# A job that failed for a reason of the machine (a full disk, an I/O error) left a retry note
+# and failed in Snakemake's terms; `sightline run` then finishes the run in a second pass
+# (environment variable SIGHTLINE_RETRY_PASS) without those sessions, which the summary and
+# the index list as retried; the next run tries them again (docs/reliability.md).
+RETRIED = dag.retried_sessions(SESSIONS) if os.environ.get(dag.RETRY_PASS) else {}
+SESSIONS = {**SESSIONS, **RETRIED}
 # Provenance (sightline.records): config sections passed as params know which section they
 # are, and each session's jobs record its session.yaml, so that `sightline audit` can compare
 # a record with today's config and session files.
 tag_config(config)
 register_sessions(SESSIONS)
+# Plans (raw/<p>/plan.yaml, workflow/rules/plans.smk): a field test whose folder holds a valid
+# plan shows the plan's prediction beside its result (field_metrics).
+PLANS = discover_plans(RAW, config)
+
+
+def plan_of(session):
+    """The valid plan.yaml spec in a session's folder, or None."""
+    found = PLANS.get(session)
+    return found.spec if found is not None and found.ok else None
+
 
 # Job sizes (docs/cluster.md, "Sizing jobs"): each stage declares `threads:` and
 # `resources:` (mem_mb in MB, runtime in minutes) measured with scripts/size_jobs.py; the

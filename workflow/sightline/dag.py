@@ -33,6 +33,7 @@ __all__ = [
     "mem_mb",
     "named_calibrations",
     "per_draws",
+    "plan_targets",
     "observer_files",
     "runtime_min",
     "session_info",
@@ -81,11 +82,49 @@ def session_targets(sessions: Mapping[str, Any], inter: str, session_id: Any) ->
     return out
 
 
+# ------------------------------------------------------------------------------- plans
+#: The outputs of one plan under ``reports/plans/<plan>/`` (rule ``plan``).
+PLAN_FILES = ("map.png", "plan.geojson", "placements.csv", "placements.html")
+
+
+def plan_targets(plans: Mapping[str, Any], plan_reports: str, plan_id: Any) -> list[str]:
+    """The outputs of every discovered plan whose folder name is a valid id (an invalid
+    ``plan.yaml`` too: its outputs are failure records)."""
+    return [
+        f"{plan_reports}/{p}/{name}"
+        for p in sorted(plans)
+        if plan_id.match(p)
+        for name in PLAN_FILES
+    ]
+
+
 # ------------------------------------------------------------------------------- io
 def log_inputs(path: str | Path) -> list[str]:
     """Extra inputs of ``ingest``: the stream files of a per-stream CSV folder, else none."""
     path = Path(path)
     return [str(p) for p in log_files(path)] if path.is_dir() else []
+
+
+# ------------------------------------------------------------------------------- retries
+#: set by ``sightline run`` for the pass that finishes a run after a failure of the machine
+RETRY_PASS = "SIGHTLINE_RETRY_PASS"
+
+
+def retried_sessions(sessions: Mapping[str, Any], folder: str | Path = ".") -> dict[str, Any]:
+    """``{id: session}`` of the sessions with a retry note (a job of theirs failed for a reason
+    of the machine: :func:`sightline.failures.write_retry`), each marked failed with the note's
+    message, so that the pass that finishes the run (``sightline run``) leaves them out and
+    the summary and index say they are retried; the next run tries them again."""
+    import dataclasses
+
+    from sightline.failures import RETRY_PREFIX, retry_notes
+
+    notes = retry_notes(folder)
+    return {
+        sid: dataclasses.replace(sessions[sid], error=RETRY_PREFIX + message)
+        for sid, message in notes.items()
+        if sid in sessions and sessions[sid].ok
+    }
 
 
 # ----------------------------------------------------------------------------- validation

@@ -11,7 +11,7 @@ import yaml
 from support import REPO_ROOT, TEST_DATA
 
 from sightline.io import read_log
-from sightline.io.canonical import STREAMS, conform
+from sightline.io.canonical import REQUIRED_VALUES, STREAMS, conform
 from sightline.settings.validation import Validation
 from sightline.validation.models import validated_schema
 from sightline.validation.report import summary_tables
@@ -385,3 +385,46 @@ def test_kind_limits_replace_only_the_limits_the_kind_overrides():
     assert kind_limits(base, "field_test") is base and kind_limits(base, "unknown") is base
     assert required_streams(base, "field_test") == ["acc", "mag", "gps"]
     assert required_streams(base, "unknown") == []
+
+
+@pytest.mark.parametrize("stream", ["acc", "gyr", "mag", "ori"])
+def test_a_nan_beside_an_absurd_or_infinite_axis_is_rejected_not_kept(stream):
+    s = frames()
+    x, y = REQUIRED_VALUES[stream][1:3]
+    bad = pl.int_range(pl.len())
+    s[stream] = s[stream].with_columns(
+        pl.when(bad == 7).then(float("nan")).otherwise(pl.col(x)).alias(x),
+        pl.when(bad == 7)
+        .then(1e308)
+        .when(bad == 9)
+        .then(float("-inf"))
+        .otherwise(pl.col(y))
+        .alias(y),
+    )
+    r = run(s)
+    got = {(line, reason) for line, reason, _ in reasons(r, stream)}
+    lines = s[stream]["line"].to_list()
+    assert (lines[7], f"{stream}_axis_out_of_range") in got  # NaN + 1e308: norm is NaN
+    assert lines[9] in {line for line, _ in got}  # -inf: out of range (the norm check)
+    assert r.streams[stream].height == 198
+    kept = r.streams[stream][y].to_numpy()
+    assert (np.isfinite(kept) | np.isnan(kept)).all()
+
+
+def test_the_text_of_rejected_rows_is_read_back_for_the_first_ones_of_each_reason(
+    tmp_path, monkeypatch
+):
+    from sightline.validation import observer
+
+    monkeypatch.setattr(observer, "TEXT_ROWS_PER_REASON", 2)
+    log = tmp_path / "log.txt"
+    log.write_text("".join(f"{1000 + k}\tACC\t0\t0\t9.8\n" for k in range(6)))
+    rejected = pl.DataFrame(
+        {"stream": ["acc"] * 5, "line": [1, 2, 3, 4, 6], "reason": ["duplicate"] * 4 + ["x"]},
+    ).with_columns(pl.lit("dropped").alias("action"), pl.lit("").alias("text"))
+    out = observer.fill_text(rejected, log, {})
+    assert out.height == 5  # every row kept, with its line and reason
+    texts = dict(zip(out["line"].to_list(), out["text"].to_list(), strict=True))
+    assert texts[1].startswith("1000\tACC") and texts[2].startswith("1001")
+    assert texts[3] == texts[4] == ""  # past the first 2 of their reason: counted, no text
+    assert texts[6].startswith("1005")

@@ -2,11 +2,11 @@
 
 The page is plain HTML with relative links (opens offline, no scripts, no external resources).
 Files are grouped by their top-level folder under ``reports/`` in a fixed order (validation,
-simulations, field_tests, sessions, calibration, gps_static, benchmarks, paper_comparison, then
-any other folder alphabetically); top-level files join the group their name starts with (e.g.
-``paper_comparison.html``) or "other". Within a group, files sharing a folder and a stem
-(``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as thumbnails. The listing is
-sorted, so the same files give the same bytes.
+simulations, field_tests, sessions, calibration, gps_static, benchmarks, plans,
+paper_comparison, then any other folder alphabetically); top-level files join the group their
+name starts with (e.g. ``paper_comparison.html``) or "other". Within a group, files sharing a
+folder and a stem (``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as
+thumbnails. The listing is sorted, so the same files give the same bytes.
 
 Given the run's sessions, the folders of a per-session group (``field_tests/<s>/``,
 ``sessions/<s>/``, ...) whose session is not one of them (removed from ``raw/``) are left out
@@ -33,6 +33,7 @@ GROUP_ORDER = (
     "calibration",
     "gps_static",
     "benchmarks",
+    "plans",
     "paper_comparison",
 )
 GROUP_TITLES = {
@@ -43,6 +44,7 @@ GROUP_TITLES = {
     "calibration": "Calibration",
     "gps_static": "GPS on a survey marker",
     "benchmarks": "Benchmarks",
+    "plans": "Plans of field tests (where the observers should stand)",
     "paper_comparison": "Comparison with the reference report",
     "other": "Other reports",
 }
@@ -283,6 +285,7 @@ def render_index(
     simulated_sessions: Sequence[str] = (),
     title: str = "Sightline reports",
     answer: Sequence[Mapping[str, str]] = (),
+    failed_plans: Mapping[str, str] | None = None,
     orphaned: Sequence[str] = (),
 ) -> str:
     """The index page's HTML text (deterministic for the same groups and failures).
@@ -295,13 +298,14 @@ def render_index(
     """
     n_files = sum(len(e.files) for entries in groups.values() for e in entries)
     body = [f"<h1>{html.escape(title)}</h1>", *_answer(answer)]
-    if failed_sessions:
-        body.append("<h2>Sessions that could not be used</h2><ul>")
-        body += [
-            f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
-            for sid, msg in sorted(failed_sessions.items())
-        ]
-        body.append("</ul>")
+    for heading, failed in (("Sessions", failed_sessions), ("Plans", failed_plans)):
+        if failed:
+            body.append(f"<h2>{heading} that could not be used</h2><ul>")
+            body += [
+                f"<li><code>{html.escape(sid)}</code>: {html.escape(msg)}</li>"
+                for sid, msg in sorted(failed.items())
+            ]
+            body.append("</ul>")
     if orphaned:
         body.append(
             '<h2 id="orphaned">Orphaned outputs</h2><p class="note">These folders under '
@@ -359,12 +363,14 @@ def write_index(
     simulated_sessions: Sequence[str] = (),
     answer: Sequence[Mapping[str, str]] = (),
     sessions: Collection[str] | None = None,
+    failed_plans: Mapping[str, str] | None = None,
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
     Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself;
-    ``answer`` (rows of the field-test summary) opens the page. With ``sessions`` (the run's
-    session ids), the folders of other sessions are named as orphaned, not listed.
+    ``answer`` (rows of the field-test summary) opens the page; ``failed_plans`` ({plan:
+    message}) are listed after the failed sessions. With ``sessions`` (the run's session ids),
+    the folders of other sessions are named as orphaned, not listed.
     """
     out_path = Path(out_path)
     if out_path.parent.resolve() != Path(reports_dir).resolve():
@@ -372,7 +378,12 @@ def write_index(
     groups = collect_reports(reports_dir, exclude=[out_path], sessions=sessions)
     orphaned = orphaned_folders(reports_dir, sessions) if sessions is not None else []
     page = render_index(
-        groups, failed_sessions, simulated_sessions, answer=answer, orphaned=orphaned
+        groups,
+        failed_sessions,
+        simulated_sessions,
+        answer=answer,
+        failed_plans=failed_plans,
+        orphaned=orphaned,
     )
     out_path.parent.mkdir(parents=True, exist_ok=True)
     out_path.write_text(page)
