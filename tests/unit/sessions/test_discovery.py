@@ -497,3 +497,15 @@ def test_not_utf8_is_named(tmp_path):
 def test_python_tags_are_refused(tmp_path):
     error = error_of(tmp_path, "py", FIELD + "x: !!python/name:os.system\n")
     assert "key 'x'" in error and "could not determine a constructor" in error
+
+
+def test_written_session_yaml_has_no_aliases_and_reads_back(tmp_path):
+    axis = [0, 0, -1]  # the same list twice: a plain dumper would write &id001 / *id001
+    spec = {
+        "kind": "field_test",
+        "observers": {"A": {"pointing_axis": axis}, "B": {"pointing_axis": axis}},
+    }
+    text = discovery.dump_session_yaml(spec)
+    assert "&" not in text and "*" not in text
+    (tmp_path / "s.yaml").write_text(text)
+    assert read_yaml(tmp_path / "s.yaml") == spec
