@@ -390,7 +390,7 @@ def test_a_link_to_a_device_or_outside_the_folder_is_refused(tmp_path):
     folder.mkdir()
     (folder / "session.yaml").symlink_to("/dev/zero")
     error = discover_sessions(tmp_path)["zero"].error
-    assert "a symbolic link to /dev/zero, outside its folder" in error
+    assert error.startswith(f"{folder / 'session.yaml'}: a symbolic link to /dev/zero, outside")
     with pytest.raises(SessionError, match="a character device, not a regular file"):
         read_bounded(Path("/dev/zero"), 100)
 
@@ -463,7 +463,8 @@ def test_a_fifo_log_or_a_log_linked_outside_fails_the_check(tmp_path):
     folder = make(tmp_path, "link", FIELD, logs=("B.txt",))
     (folder / "A.txt").symlink_to(secret)
     error = load_session(folder).error
-    assert "key 'observers.A.log'" in error and "outside its folder" in error
+    assert error.startswith(f"{folder / 'session.yaml'}: key 'observers.A.log': ")
+    assert f"a symbolic link to {secret}, outside its folder" in error
 
 
 def test_an_unforeseen_exception_fails_that_session_alone(tmp_path, config, monkeypatch):

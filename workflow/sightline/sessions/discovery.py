@@ -155,23 +155,24 @@ def _file_kind(mode: int) -> str:
     return "not a regular file"
 
 
-def resolved_inside(path: Path, folder: Path, what: str) -> Path:
+def resolved_inside(path: Path, folder: Path, what: str = "") -> Path:
     """``path`` with its symbolic links resolved; ``SessionError`` when it leaves ``folder``.
 
-    ``folder`` is resolved too; ``what`` names the path in the message (``session.yaml``,
-    ``key 'observers.A.log'``).
+    ``folder`` is resolved too; ``what`` names the path after it in the message
+    (``session folder``; empty: the path alone).
     """
+    at = f"{path}: {what}" if what else f"{path}"
     try:
         real = path.resolve(strict=True)
         inside = folder.resolve(strict=True)
     except FileNotFoundError as exc:
-        raise SessionError(f"{path}: {what}: does not exist") from exc
+        raise SessionError(f"{at}: does not exist") from exc
     except (OSError, RuntimeError) as exc:  # a symlink loop, a permission error
-        raise SessionError(f"{path}: {what}: cannot be resolved: {exc}") from exc
+        raise SessionError(f"{at}: cannot be resolved: {exc}") from exc
     if real != inside and inside not in real.parents:
         raise SessionError(
-            f"{path}: {what}: a symbolic link to {real}, outside its folder {inside}; copy the "
-            "file into the folder instead"
+            f"{at}: a symbolic link to {real}, outside its folder {inside}; copy the file "
+            "into the folder instead"
         )
     return real
 
@@ -192,7 +193,7 @@ def read_bounded(path: Path, max_bytes: int, folder: Path | None = None) -> byte
         raise SessionError(f"{path}: cannot be read: {exc}") from exc
     real = path
     if stat.S_ISLNK(st.st_mode):
-        real = resolved_inside(path, folder if folder is not None else path.parent, path.name)
+        real = resolved_inside(path, folder if folder is not None else path.parent)
         st = os.stat(real)
     if not stat.S_ISREG(st.st_mode):
         raise SessionError(f"{path}: {_file_kind(st.st_mode)}, not a regular file; not read")
@@ -334,7 +335,10 @@ def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> d
         target = folder / rel
         if not os.path.lexists(target):
             raise SessionError(f"{path}: key '{key}': log file {target} does not exist")
-        mode = os.stat(resolved_inside(target, folder, f"key '{key}'")).st_mode
+        try:
+            mode = os.stat(resolved_inside(target, folder)).st_mode
+        except SessionError as exc:
+            raise SessionError(f"{path}: key '{key}': {exc}") from exc
         if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
             raise SessionError(
                 f"{path}: key '{key}': log file {target} is {_file_kind(mode)}, not a regular "
