@@ -245,8 +245,9 @@ BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
 
 def test_the_index_and_summary_are_the_run_s_sessions(workdir, built, tmp_path):
     """In a copy of the built tree: a session removed from ``raw/`` leaves the summary and the
-    index on the next run (its report folders are named as orphaned, not linked); an alias
-    bomb and a FIFO ``session.yaml`` added meanwhile fail alone at ``check_session``."""
+    index on the next run (its report folders are named as orphaned, not linked), and so do the
+    old results of a session whose ``session.yaml`` broke; an alias bomb and a FIFO
+    ``session.yaml`` added meanwhile fail alone at ``check_session``."""
     import os
     import shutil
 
@@ -259,6 +260,8 @@ def test_the_index_and_summary_are_the_run_s_sessions(workdir, built, tmp_path):
     (raw / "bomb" / "session.yaml").write_text(FIELD.format(a="A.txt", b="B.txt") + BOMB)
     (raw / "fifo").mkdir()
     os.mkfifo(raw / "fifo" / "session.yaml")
+    assert (work / "reports/sessions/window_out/validation_A.html").is_file()
+    (raw / "window_out" / "session.yaml").write_text("kind: nope\n")  # no longer usable
     dry = check(snakemake(work, *MINI, "--dry-run"), status=0)
     assert {"field_summary", "index"} <= {rule for rule, _ in planned_jobs(dry)}
     out = check(snakemake(work, *MINI, timeout=600))
@@ -274,4 +277,7 @@ def test_the_index_and_summary_are_the_run_s_sessions(workdir, built, tmp_path):
     assert 'href="field_tests/same_log/' not in index and "sessions/same_log/" in index
     assert 'href="sessions/same_log/' not in index
     assert 'href="sessions/cut_gz/' in index  # a failed session of the run is still listed
+    assert rows["window_out"]["failed_stage"] == "check_session"
+    assert "<code>sessions/window_out/</code>" in index  # its old results are not shown
+    assert 'href="sessions/window_out/' not in index
     assert NOTHING in check(snakemake(work, *MINI), status=0)

@@ -68,9 +68,10 @@ rule index:
         mem_mb=500,
         runtime=5,
     params:
-        # every session of this run: the index lists their outputs only, and names the
-        # folders of removed sessions as orphaned (a removed session reruns the index)
-        sessions=sorted(SESSIONS),
+        # the sessions whose stages this run plans: the index lists their outputs only, and
+        # names as orphaned the report folders of any other session (removed from raw/, or
+        # whose session.yaml can no longer be used); a change of this list reruns the index
+        sessions=sorted(sid for sid, s in SESSIONS.items() if s.ok),
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),
         code=code_of("sightline.adapters.report:run_index"),

@@ -24,9 +24,9 @@ def run_index(input, output, params, log) -> None:
     """List the run's files in the index's folder (``reports/``); the inputs are all targets.
 
     Inputs: ``summary`` (the field-test summary, built from the run's sessions) and every other
-    target. Params: ``sessions`` (every session id of the run: the folders of other sessions
-    under ``reports/`` are named as orphaned, not linked), ``failed_sessions``,
-    ``simulated_sessions``.
+    target. Params: ``sessions`` (the ids of the sessions whose stages the run builds: the
+    folders of other sessions under ``reports/`` are named as orphaned, not linked),
+    ``failed_sessions``, ``simulated_sessions``.
     """
     with stage_log(log, "index") as logger:
         missing = [str(p) for p in input if not Path(p).exists()]

@@ -8,9 +8,9 @@ name starts with (e.g. ``paper_comparison.html``) or "other". Within a group, fi
 folder and a stem (``x.csv`` + ``x.html``) form one entry; PNG figures are embedded as
 thumbnails. The listing is sorted, so the same files give the same bytes.
 
-Given the run's sessions, the folders of a per-session group (``field_tests/<s>/``,
-``sessions/<s>/``, ...) whose session is not one of them (removed from ``raw/``) are left out
-of the listing and named, unlinked, as orphaned outputs.
+Given the run's sessions (those whose stages it builds), the folders of a per-session group
+(``field_tests/<s>/``, ``sessions/<s>/``, ...) of any other session (removed from ``raw/``, or
+failed at discovery) are left out of the listing and named, unlinked, as orphaned outputs.
 """
 
 from __future__ import annotations
@@ -309,9 +309,10 @@ def render_index(
     if orphaned:
         body.append(
             '<h2 id="orphaned">Orphaned outputs</h2><p class="note">These folders under '
-            "<code>reports/</code> hold the outputs of sessions that are no longer in "
-            "<code>raw/</code>; they are not part of this run and not listed below. Delete "
-            "them, or put the session back.</p><ul>"
+            "<code>reports/</code> hold the outputs of an earlier run for sessions that this "
+            "run does not build: no longer in <code>raw/</code>, or a "
+            "<code>session.yaml</code> that can no longer be used (listed above). They are "
+            "not listed below. Delete them, or put the session back.</p><ul>"
         )
         body += [f"<li><code>{html.escape(f)}/</code></li>" for f in orphaned]
         body.append("</ul>")
