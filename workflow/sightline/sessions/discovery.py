@@ -171,7 +171,7 @@ def resolved_inside(path: Path, folder: Path, what: str = "") -> Path:
         raise SessionError(f"{at}: cannot be resolved: {exc}") from exc
     if real != inside and inside not in real.parents:
         raise SessionError(
-            f"{at}: a symbolic link to {real}, outside its folder {inside}; copy the file "
+            f"{at}: a symbolic link to {real}, outside its folder {inside}; copy it "
             "into the folder instead"
         )
     return real
