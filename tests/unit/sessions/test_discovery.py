@@ -390,7 +390,7 @@ def test_a_link_to_a_device_or_outside_the_folder_is_refused(tmp_path):
     folder.mkdir()
     (folder / "session.yaml").symlink_to("/dev/zero")
     error = discover_sessions(tmp_path)["zero"].error
-    assert "a symbolic link to /dev/zero, outside its folder" in error
+    assert error.startswith(f"{folder / 'session.yaml'}: a symbolic link to /dev/zero, outside")
     with pytest.raises(SessionError, match="a character device, not a regular file"):
         read_bounded(Path("/dev/zero"), 100)
 
@@ -463,7 +463,8 @@ def test_a_fifo_log_or_a_log_linked_outside_fails_the_check(tmp_path):
     folder = make(tmp_path, "link", FIELD, logs=("B.txt",))
     (folder / "A.txt").symlink_to(secret)
     error = load_session(folder).error
-    assert "key 'observers.A.log'" in error and "outside its folder" in error
+    assert error.startswith(f"{folder / 'session.yaml'}: key 'observers.A.log': ")
+    assert f"a symbolic link to {secret}, outside its folder" in error
 
 
 def test_an_unforeseen_exception_fails_that_session_alone(tmp_path, config, monkeypatch):
@@ -497,3 +498,15 @@ def test_not_utf8_is_named(tmp_path):
 def test_python_tags_are_refused(tmp_path):
     error = error_of(tmp_path, "py", FIELD + "x: !!python/name:os.system\n")
     assert "key 'x'" in error and "could not determine a constructor" in error
+
+
+def test_written_session_yaml_has_no_aliases_and_reads_back(tmp_path):
+    axis = [0, 0, -1]  # the same list twice: a plain dumper would write &id001 / *id001
+    spec = {
+        "kind": "field_test",
+        "observers": {"A": {"pointing_axis": axis}, "B": {"pointing_axis": axis}},
+    }
+    text = discovery.dump_session_yaml(spec)
+    assert "&" not in text and "*" not in text
+    (tmp_path / "s.yaml").write_text(text)
+    assert read_yaml(tmp_path / "s.yaml") == spec
