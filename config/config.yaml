@@ -218,6 +218,7 @@ limits:                           # what one session's input may cost (docs/reli
   line_max_bytes: 4096            # longest line of a log, checked while streaming before any reader sees it, bytes
   stage_timeout_min: 15.0         # wall-clock limit of a stage reading a session's raw input (ingest, validate; run in a child process), min
   session_yaml_max_bytes: 1000000 # largest session.yaml read (when the workflow is planned), bytes
+  observers_max_count: 16         # most observers of one field test (each is a chain of jobs to plan), count
 
 calibration:                      # calibrate stage (report Section 4.1): per observer of every field test, and the calibration sessions
   resample_hz: null               # rate of the common acc/gyr/mag time grid, Hz; null = the accelerometer's median rate

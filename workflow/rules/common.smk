@@ -25,12 +25,14 @@ INTER = config["paths"]["intermediate_dir"]
 REPORTS = config["paths"]["reports_dir"]
 CONFIG_SCHEMA = load_schema("config.schema.json")
 # a bad session.yaml or bad params: that session fails alone; each session.yaml is read
-# within the config's limit (a regular file inside its folder, no aliases, bounded nesting)
+# within the config's limits (a regular file inside its folder, no aliases, bounded nesting,
+# a bounded number of observers)
 SESSIONS = discover_sessions(
     RAW,
     config,
     CONFIG_SCHEMA,
     max_bytes=config["limits"]["session_yaml_max_bytes"],
+    max_observers=config["limits"]["observers_max_count"],
 )
 # A job that failed for a reason of the machine (a full disk, an I/O error) left a retry note
 # and failed in Snakemake's terms; `sightline run` then finishes the run in a second pass

@@ -510,3 +510,18 @@ def test_written_session_yaml_has_no_aliases_and_reads_back(tmp_path):
     assert "&" not in text and "*" not in text
     (tmp_path / "s.yaml").write_text(text)
     assert read_yaml(tmp_path / "s.yaml") == spec
+
+
+def test_too_many_observers_fail_before_the_schema(tmp_path, config):
+    """2000 observers in a 43 KB session.yaml kept planning busy for more than 5 minutes."""
+    make_calibrations(tmp_path)
+    many = "".join(f"  o{i}: {{log: A.txt}}\n" for i in range(2000))
+    make(tmp_path, "many", FIELD.split("observers:")[0] + "observers:\n" + many, logs=("A.txt",))
+    found = discover_sessions(tmp_path, config, load_schema("config.schema.json"))
+    assert "key 'observers': 2000 observers, over the limit of 16" in found["many"].error
+    assert "limits.observers_max_count" in found["many"].error
+    assert found["mag_sweep_clean"].ok
+    make(tmp_path, "three", FIELD.replace("  B:\n", "  C: {log: A.txt}\n  B:\n"))
+    assert load_session(tmp_path / "three").ok
+    error = load_session(tmp_path / "three", max_observers=2).error
+    assert "3 observers, over the limit of 2" in error

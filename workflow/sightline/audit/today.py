@@ -74,10 +74,15 @@ class Today:
         if folder is None:
             folder = Path(self.path_of("raw_dir", "raw")) / session
         try:
-            limit = (self.config.get("limits") or {}).get("session_yaml_max_bytes")
+            limits = self.config.get("limits") or {}
         except Unavailable:
-            limit = None  # the built-in limit
-        return load_session(folder, self.schema("session.schema.yaml"), limit)
+            limits = {}  # the built-in limits
+        return load_session(
+            folder,
+            self.schema("session.schema.yaml"),
+            limits.get("session_yaml_max_bytes"),
+            max_observers=limits.get("observers_max_count"),
+        )
 
     def _view(self, session: str | None, session_file: str | None) -> dict[str, Any]:
         """The config as ``session`` sees it today (the config itself for ``None``)."""

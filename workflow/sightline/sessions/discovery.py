@@ -101,6 +101,7 @@ def load_schema(name: str) -> dict[str, Any]:
 MAX_YAML_DEPTH = 32
 #: Name of the config key of the size limit, as named in messages.
 SIZE_LIMIT_KEY = "limits.session_yaml_max_bytes"
+OBSERVERS_LIMIT_KEY = "limits.observers_max_count"
 
 
 class SessionYamlLoader(YAML_LOADER):  # type: ignore[misc,valid-type]
@@ -311,10 +312,23 @@ def read_yaml(path: Path, max_bytes: int | None = None, folder: Path | None = No
         raise _yaml_problem(path, exc) from exc
 
 
-def validate_session_spec(path: Path, spec: Any, schema: Mapping[str, Any]) -> dict[str, Any]:
-    """Validate a parsed ``session.yaml`` and the files it names; raise ``SessionError``."""
+def validate_session_spec(
+    path: Path, spec: Any, schema: Mapping[str, Any], max_observers: int | None = None
+) -> dict[str, Any]:
+    """Validate a parsed ``session.yaml`` and the files it names; raise ``SessionError``.
+
+    ``max_observers``: the most observers a field test may name (default: the
+    ``limits.observers_max_count`` default), checked first: each is a chain of jobs to plan.
+    """
     if not isinstance(spec, dict):
         raise SessionError(f"{path}: expected a mapping of keys (kind, observers, ...)")
+    limit = Limits().observers_max_count if max_observers is None else int(max_observers)
+    observers = spec.get("observers")
+    if isinstance(observers, dict) and len(observers) > limit:
+        raise SessionError(
+            f"{path}: key 'observers': {len(observers)} observers, over the limit of {limit} "
+            f"({OBSERVERS_LIMIT_KEY} in config/config.yaml)"
+        )
     problems = non_text_keys(spec) or non_finite(spec)  # a schema lets both through
     problems = problems or schema_errors(spec, schema) or id_problems(spec)
     if problems:
@@ -404,11 +418,13 @@ def load_session(
     schema: Mapping[str, Any] | None = None,
     max_bytes: int | None = None,
     within: Path | None = None,
+    max_observers: int | None = None,
 ) -> Session:
     """Load one session folder; never raises, the error is kept on the ``Session``.
 
     ``max_bytes``: the size limit of its ``session.yaml`` (:func:`read_yaml`); ``within``:
-    the folder (``raw/``) a symbolic link of the session folder must resolve inside. Any
+    the folder (``raw/``) a symbolic link of the session folder must resolve inside;
+    ``max_observers``: the most observers of a field test (:func:`validate_session_spec`). Any
     exception while reading or checking the file becomes the session's error, naming it.
     """
     folder = Path(folder)
@@ -426,6 +442,7 @@ def load_session(
             path,
             read_yaml(path, max_bytes, folder),
             schema or load_schema("session.schema.yaml"),
+            max_observers,
         )
     except SessionError as exc:
         return Session(folder.name, folder, error=str(exc))
@@ -455,11 +472,13 @@ def discover_sessions(
     config_schema: Mapping[str, Any] | None = None,
     early_checks: bool = True,
     max_bytes: int | None = None,
+    max_observers: int | None = None,
 ) -> dict[str, Session]:
     """All sessions under ``raw_dir`` (folders holding ``session.yaml``), keyed by id, sorted.
 
-    Each ``session.yaml`` is read within ``max_bytes`` (default: the config's
-    ``limits.session_yaml_max_bytes``, else its built-in default), and a session folder that
+    Each ``session.yaml`` is read within ``max_bytes`` and may name at most
+    ``max_observers`` observers (defaults: the config's ``limits.session_yaml_max_bytes`` and
+    ``limits.observers_max_count``, else their built-in defaults), and a session folder that
     is a symbolic link must resolve inside ``raw_dir``.
     With ``config`` and ``config_schema``, a session whose ``params:`` override makes the
     config invalid is returned with that error too (so that it fails alone, like a malformed
@@ -473,11 +492,14 @@ def discover_sessions(
     raw_dir = Path(raw_dir)
     if not raw_dir.is_dir():
         return {}
+    limits = (config or {}).get("limits") or {}
     if max_bytes is None:
-        max_bytes = ((config or {}).get("limits") or {}).get("session_yaml_max_bytes")
+        max_bytes = limits.get("session_yaml_max_bytes")
+    if max_observers is None:
+        max_observers = limits.get("observers_max_count")
     schema = load_schema("session.schema.yaml")
     sessions = {
-        folder.name: load_session(folder, schema, max_bytes, raw_dir)
+        folder.name: load_session(folder, schema, max_bytes, raw_dir, max_observers)
         for folder in session_folders(raw_dir)
     }
     if config is not None and config_schema is not None:

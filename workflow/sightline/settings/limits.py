@@ -41,3 +41,10 @@ class Limits(Section):
         "check_session",
         minimum=1,
     )
+    observers_max_count: int = setting(
+        16,
+        "count",
+        "most observers of one field test (each is a chain of jobs to plan); more fail "
+        "check_session",
+        minimum=2,
+    )
