@@ -232,10 +232,30 @@ def test_oracle_intersection_is_the_target(tmp_path):
     assert 0.05 < np.abs(wander).max() < 4.0
 
 
+def _walk_speeds(m) -> np.ndarray:
+    """Horizontal speed (m/s) of a simulated motion's nominal path, per sample."""
+    v = np.diff(m.pos_enu_m[:, :2], axis=0) / np.diff(m.t_s)[:, None]
+    return np.linalg.norm(v, axis=1)
+
+
+def test_a_log_too_short_for_the_trip_turns_the_walker_back_early_never_faster():
+    walker = {**tripod(33, 100, 180, motion="hand"), "motion": "walk", "duration_s": 20.0}
+    walker["toward"] = {"distance_m": 1000.0, "bearing_deg": 270}
+    spec = scenario({"A": walker, "B": tripod(34, 1000 / 0.3048, 270, dur=20.0)})
+    _, _, m = run_recording(spec, "A")
+    speed = recording_params(spec, "A")["walk"]["speed_mps"]
+    # smooth starts and stops: the peak is 1.5 times the mean speed (plus the hand's sway)
+    assert _walk_speeds(m).max() < 1.5 * speed + 0.3
+    start = m.pos_enu_m[0, :2]
+    reach = np.linalg.norm(m.pos_enu_m[:, :2] - start, axis=1).max()
+    assert reach == pytest.approx(speed * (20.0 - 3 * 4.0) / 2, rel=0.1)
+    assert np.linalg.norm(m.pos_enu_m[-1, :2] - start) < 0.2  # came back
+
+
 def test_walk_moves_toward_the_other_observer_and_back():
-    walker = {**tripod(31, 100, 180, motion="hand"), "motion": "walk", "duration_s": 40.0}
+    walker = {**tripod(31, 100, 180, motion="hand"), "motion": "walk", "duration_s": 125.0}
     walker["toward"] = {"distance_ft": 98, "bearing_deg": 270}
-    spec = scenario({"A": walker, "B": tripod(32, 98, 270, dur=40.0)})
+    spec = scenario({"A": walker, "B": tripod(32, 98, 270, dur=125.0)})
     _, truth, m = run_recording(spec, "A")
     start = m.pos_enu_m[0, :2]
     far = m.pos_enu_m[np.argmax(np.linalg.norm(m.pos_enu_m[:, :2] - start, axis=1)), :2]

@@ -13,7 +13,10 @@ import math
 import numpy as np
 from numba import njit
 
+from sightline.compiled import guard_cache
 from sightline.fusion.quatmath import FASTMATH, qrot, qrot_inv, qstep
+
+guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
 
 _OPTS = {"cache": True, "fastmath": FASTMATH, "error_model": "numpy", "nogil": True}
 

@@ -13,6 +13,10 @@ import math
 
 from numba import njit
 
+from sightline.compiled import guard_cache
+
+guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
+
 # fast-math flags that keep NaN/inf semantics (the kernels test isfinite)
 FASTMATH = {"nsz", "arcp", "contract", "reassoc"}
 

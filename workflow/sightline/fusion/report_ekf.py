@@ -35,7 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from sightline.compiled import guard_cache
 from sightline.fusion.quatmath import FASTMATH, qmul, qnormalize
+
+guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")

@@ -14,6 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
+from sightline.compiled import guard_cache
 from sightline.fusion.quatmath import (
     FASTMATH,
     qexp,
@@ -25,6 +26,8 @@ from sightline.fusion.quatmath import (
     qrot_inv,
     qstep,
 )
+
+guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
 
 # packed upper-triangle index of a symmetric 6 x 6 matrix
 _PACK = np.zeros((6, 6), dtype=np.int64)

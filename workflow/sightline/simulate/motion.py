@@ -286,7 +286,9 @@ def walk(
     The phone is held in portrait with the camera on the target throughout. The walk covers
     ``turn_fraction`` of the way at a mean speed ``speed_mps`` with smooth starts and stops,
     pausing ``pause_s`` at the start and the turn, and standing for the rest of the log at
-    the end (the walk is sped up if the log is too short for the pauses and the trip).
+    the end. A log too short for the pauses and the whole trip at that speed makes the walker
+    turn back earlier (a shorter trip), never walk faster: a walk sped up to fit once made a
+    20-s log's walker cover 750 m at up to 350 m/s, with sustained accelerations of 3-4 g.
     """
     n = t.size
     start = aim.pos
@@ -294,7 +296,10 @@ def walk(
     length = float(np.linalg.norm(leg)) * p["turn_fraction"]
     direction = leg / max(np.linalg.norm(leg), 1e-12)
     pause = p["pause_s"]
-    leg_s = min(length / p["speed_mps"], max((t[-1] - 3 * pause) / 2.0, 1e-3))
+    leg_s = length / p["speed_mps"]
+    fits_s = max((t[-1] - 3 * pause) / 2.0, 1e-3)
+    if leg_s > fits_s:  # turn back where the log's time runs out, at the walking speed
+        leg_s, length = fits_s, p["speed_mps"] * fits_s
     t1, t2 = pause, pause + leg_s
     t3, t4 = t2 + pause, t2 + pause + leg_s
     s = length * (smoothstep((t - t1) / leg_s) - smoothstep((t - t3) / leg_s))

@@ -15,8 +15,11 @@ import numba as nb
 import numpy as np
 from numpy.typing import NDArray
 
+from sightline.compiled import guard_cache
 from sightline.studies.common import PARALLEL_SIN_TOL, Pairs2D
 from sightline.studies.moments import HIST_EDGES, HIST_LO, HIST_LOG_WIDTH, sum_names
+
+guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
 
 #: Power sums per configuration in 2-D and 3-D (the order of ``moments.sum_names``).
 K2 = len(sum_names(2))
