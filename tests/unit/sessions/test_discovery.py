@@ -525,3 +525,20 @@ def test_too_many_observers_fail_before_the_schema(tmp_path, config):
     assert load_session(tmp_path / "three").ok
     error = load_session(tmp_path / "three", max_observers=2).error
     assert "3 observers, over the limit of 2" in error
+
+
+def test_a_file_of_too_many_values_is_refused_while_parsing(tmp_path):
+    """300,000 numbers fit in 1 MB; the schema checks would take seconds to refuse them."""
+    numbers = ", ".join(["1"] * (discovery.MAX_YAML_NODES + 10))
+    error = error_of(
+        tmp_path, "many_values", FIELD.replace("window_s: [5, 65]", f"window_s: [{numbers}]")
+    )
+    assert f"more than {discovery.MAX_YAML_NODES} values" in error and "line 18" in error
+
+
+def test_a_long_value_is_quoted_short_in_a_schema_message():
+    problems = schema_errors(
+        {"kind": "gps_static", "window_s": [1] * 5000}, load_schema("session.schema.yaml")
+    )
+    (too_long,) = [p for p in problems if "window_s" in p]
+    assert too_long.endswith("more characters) is too long") and len(too_long) < 400

@@ -99,6 +99,9 @@ def load_schema(name: str) -> dict[str, Any]:
 
 #: Deepest nesting of mappings and lists a ``session.yaml`` may have (the schema needs 4).
 MAX_YAML_DEPTH = 32
+#: Most values (scalars, mappings, lists) a ``session.yaml`` may hold; one needs about 100. It
+#: bounds the work of the checks after parsing (300,000 numbers in 1 MB took 3 s to refuse).
+MAX_YAML_NODES = 10_000
 #: Name of the config key of the size limit, as named in messages.
 SIZE_LIMIT_KEY = "limits.session_yaml_max_bytes"
 OBSERVERS_LIMIT_KEY = "limits.observers_max_count"
@@ -236,16 +239,26 @@ def _yaml_problem(path: Path, exc: yaml.YAMLError) -> SessionError:
     return SessionError(f"{path}:{where} not valid YAML: {problem}")
 
 
-def check_yaml_events(path: Path, text: str, max_depth: int = MAX_YAML_DEPTH) -> None:
-    """Refuse anchors and aliases, and nesting deeper than ``max_depth``, before composing.
+def check_yaml_events(
+    path: Path, text: str, max_depth: int = MAX_YAML_DEPTH, max_nodes: int | None = None
+) -> None:
+    """Refuse anchors and aliases, nesting deeper than ``max_depth`` and (when given) more
+    than ``max_nodes`` values (scalars, mappings, lists), before composing.
 
     The event stream is read without building anything, so a "billion laughs" document
     (aliases of aliases) or a file of ten thousand ``[`` costs its own size and nothing more.
     """
-    depth = 0
+    depth = nodes = 0
     for event in yaml.parse(text, Loader=YAML_LOADER):
         mark = event.start_mark
         at = f"{path}: line {mark.line + 1}, column {mark.column + 1}"
+        if isinstance(event, yaml.ScalarEvent | yaml.CollectionStartEvent):
+            nodes += 1
+            if max_nodes is not None and nodes > max_nodes:
+                raise SessionError(
+                    f"{at}: more than {max_nodes} values (scalars, mappings and lists); a "
+                    "session.yaml holds about a hundred"
+                )
         if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
             raise SessionError(
                 f"{at}: YAML anchors and aliases (&name, *name) are not accepted in a "
@@ -278,12 +291,18 @@ def _key_of_mark(root: yaml.Node | None, mark: Any) -> str | None:
     return None
 
 
-def read_yaml(path: Path, max_bytes: int | None = None, folder: Path | None = None) -> Any:
+def read_yaml(
+    path: Path,
+    max_bytes: int | None = None,
+    folder: Path | None = None,
+    max_nodes: int | None = None,
+) -> Any:
     """Parse a ``session.yaml`` safely; every problem is a ``SessionError`` naming the file.
 
     Read with :func:`read_bounded` (a regular file of at most ``max_bytes``, default the
     ``limits.session_yaml_max_bytes`` default; a symbolic link must stay inside ``folder``),
-    checked by :func:`check_yaml_events` (no anchors or aliases, bounded nesting), and built
+    checked by :func:`check_yaml_events` (no anchors or aliases, bounded nesting, at most
+    ``max_nodes`` values when given), and built
     by :class:`SessionYamlLoader` (dates as text). A syntax error names the line and column;
     a value that cannot be built names its key, line and column.
     """
@@ -295,7 +314,7 @@ def read_yaml(path: Path, max_bytes: int | None = None, folder: Path | None = No
         raise SessionError(f"{path}: cannot be read as UTF-8 text: {exc}") from exc
     root = None
     try:
-        check_yaml_events(path, text)
+        check_yaml_events(path, text, max_nodes=max_nodes)
         loader = SessionYamlLoader(text)
         try:
             root = loader.get_single_node()
@@ -440,7 +459,7 @@ def load_session(
             resolved_inside(folder, within, "session folder")
         spec = validate_session_spec(
             path,
-            read_yaml(path, max_bytes, folder),
+            read_yaml(path, max_bytes, folder, MAX_YAML_NODES),
             schema or load_schema("session.schema.yaml"),
             max_observers,
         )

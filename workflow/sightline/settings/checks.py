@@ -65,8 +65,24 @@ def _key_path(error: jsonschema.ValidationError) -> str:
     return ".".join(parts) if parts else "<top level>"
 
 
+#: Longest message of one schema violation: jsonschema quotes the whole value, which may be a
+#: list of 300,000 items in a hostile file.
+MAX_PROBLEM_CHARS = 300
+
+
+def _short(text: str, limit: int = MAX_PROBLEM_CHARS) -> str:
+    """``text``, cut to ``limit`` characters with how many were left out."""
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"
+
+
 def _describe(error: jsonschema.ValidationError) -> str:
-    """One line: which key, what was expected, what was found."""
+    """One line (at most about :data:`MAX_PROBLEM_CHARS`): which key, what was expected."""
+    return _short(_describe_in_full(error))
+
+
+def _describe_in_full(error: jsonschema.ValidationError) -> str:
     if error.validator == "additionalProperties":
         allowed = sorted(error.schema.get("properties", {}))
         extra = sorted(set(error.instance) - set(allowed))
@@ -80,13 +96,19 @@ def _describe(error: jsonschema.ValidationError) -> str:
             f"key '{_key_path(error)}': expected one of {error.validator_value}, "
             f"got {error.instance!r}"
         )
-    return f"key '{_key_path(error)}': {error.message}"
+    message = error.message
+    value = repr(error.instance)
+    if len(value) > 80 and value in message:  # the value quoted in full: cut it
+        message = message.replace(value, _short(value, 80))
+    return f"key '{_key_path(error)}': {message}"
 
 
 def schema_errors(instance: Any, schema: Mapping[str, Any]) -> list[str]:
     """All schema violations of ``instance``, each as 'key ...: expected ...'."""
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(instance), key=lambda e: list(map(str, e.path)))
+    if len(errors) > 20:  # one line each for the first 20
+        return [_describe(e) for e in errors[:20]] + [f"and {len(errors) - 20} more problems"]
     return [_describe(e) for e in errors]
 
 
