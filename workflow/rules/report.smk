@@ -72,6 +72,7 @@ rule index:
         # names as orphaned the report folders of any other session (removed from raw/, or
         # whose session.yaml can no longer be used); a change of this list reruns the index
         sessions=sorted(sid for sid, s in SESSIONS.items() if s.ok),
+        plans=sorted(PLANS),
         failed_sessions=lambda wildcards: failed_sessions(),
         simulated_sessions=lambda wildcards: simulated_sessions(),
         code=code_of("sightline.adapters.report:run_index"),

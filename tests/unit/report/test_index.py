@@ -154,3 +154,16 @@ def test_adapter_reads_the_run_s_sessions_and_summary(tmp_path):
     )
     text = out.read_text()
     assert "<code>sessions/s2/</code>" in text and "pose: broken" in text
+
+
+def test_plans_group_failed_plans_and_orphaned_plans(tmp_path):
+    for rel in ("plans/site/map.png", "plans/site/placements.html", "plans/gone/map.png"):
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_bytes(PNG)
+    out = tmp_path / "index.html"
+    write_index(tmp_path, out, sessions=[], plans=["site"], failed_plans={"bad": "plan: key 'x'"})
+    page = out.read_text()
+    assert "Plans of field tests" in page and 'href="plans/site/map.png"' in page
+    assert "Plans that could not be used" in page and "key &#x27;x&#x27;" in page
+    assert "plans/gone/" in page and 'href="plans/gone/map.png"' not in page

@@ -26,7 +26,8 @@ def run_index(input, output, params, log) -> None:
     Inputs: ``summary`` (the field-test summary, built from the run's sessions) and every other
     target. Params: ``sessions`` (the ids of the sessions whose stages the run builds: the
     folders of other sessions under ``reports/`` are named as orphaned, not linked),
-    ``failed_sessions``, ``simulated_sessions``.
+    ``failed_sessions``, ``simulated_sessions``, ``plans`` (the run's plan ids: the folders of
+    other plans under ``reports/plans/`` are named as orphaned too).
     """
     with stage_log(log, "index") as logger:
         missing = [str(p) for p in input if not Path(p).exists()]
@@ -46,6 +47,7 @@ def run_index(input, output, params, log) -> None:
             answer=_summary_rows(summary),
             sessions=None if sessions is None else list(sessions),
             failed_plans=_failed_plans(reports_dir / "plans"),
+            plans=param(params, "plans", None),
         )
         add_footer(path)
         stamp(path)

@@ -113,22 +113,27 @@ def _html_title(path: Path) -> str | None:
 
 
 def _session_folder(rel: PurePosixPath) -> str | None:
-    """``<group>/<session>`` of a file inside a per-session folder, else None."""
-    if len(rel.parts) > 2 and rel.parts[0] in SESSION_GROUPS:
+    """``<group>/<session>`` of a file inside a per-session (or per-plan) folder, else None."""
+    if len(rel.parts) > 2 and rel.parts[0] in (*SESSION_GROUPS, "plans"):
         return f"{rel.parts[0]}/{rel.parts[1]}"
     return None
 
 
-def orphaned_folders(reports_dir: str | Path, sessions: Collection[str]) -> list[str]:
+def orphaned_folders(
+    reports_dir: str | Path, sessions: Collection[str], plans: Collection[str] | None = None
+) -> list[str]:
     """Per-session folders under ``reports_dir`` of sessions not in ``sessions``, sorted.
 
     ``<group>/<name>`` relative to ``reports_dir`` (group one of :data:`SESSION_GROUPS`): the
-    outputs of a session that is no longer under ``raw/``.
+    outputs of a session that is no longer under ``raw/``; with ``plans`` (the run's plan
+    ids), also the ``plans/<name>`` folders of other plans.
     """
     root = Path(reports_dir)
-    known = set(sessions)
+    known_by_group = dict.fromkeys(SESSION_GROUPS, set(sessions))
+    if plans is not None:
+        known_by_group["plans"] = set(plans)
     out = []
-    for group in SESSION_GROUPS:
+    for group, known in known_by_group.items():
         folder = root / group
         if folder.is_dir() and not folder.is_symlink():
             out += [
@@ -143,6 +148,7 @@ def collect_reports(
     reports_dir: str | Path,
     exclude: Iterable[str | Path] = (),
     sessions: Collection[str] | None = None,
+    plans: Collection[str] | None = None,
 ) -> dict[str, list[Entry]]:
     """Report files under ``reports_dir``, grouped and sorted.
 
@@ -155,6 +161,8 @@ def collect_reports(
     sessions : collection of str, optional
         The run's session ids: files in the folders of other sessions
         (:func:`orphaned_folders`) are left out. None: every file is listed.
+    plans : collection of str, optional
+        With ``sessions``, the run's plan ids: the folders of other plans are left out too.
 
     Returns
     -------
@@ -165,7 +173,7 @@ def collect_reports(
     """
     root = Path(reports_dir)
     skip = {Path(p).resolve() for p in exclude}
-    orphans = set(orphaned_folders(root, sessions)) if sessions is not None else set()
+    orphans = set(orphaned_folders(root, sessions, plans)) if sessions is not None else set()
     entries: dict[tuple[str, str, str], Entry] = {}
     if root.is_dir():
         for path in sorted(root.rglob("*")):
@@ -309,8 +317,8 @@ def render_index(
     if orphaned:
         body.append(
             '<h2 id="orphaned">Orphaned outputs</h2><p class="note">These folders under '
-            "<code>reports/</code> hold the outputs of an earlier run for sessions that this "
-            "run does not build: no longer in <code>raw/</code>, or a "
+            "<code>reports/</code> hold the outputs of an earlier run for sessions (or plans) "
+            "that this run does not build: no longer in <code>raw/</code>, or a "
             "<code>session.yaml</code> that can no longer be used (listed above). They are "
             "not listed below. Delete them, or put the session back.</p><ul>"
         )
@@ -365,19 +373,21 @@ def write_index(
     answer: Sequence[Mapping[str, str]] = (),
     sessions: Collection[str] | None = None,
     failed_plans: Mapping[str, str] | None = None,
+    plans: Collection[str] | None = None,
 ) -> Path:
     """Write ``out_path`` (inside ``reports_dir``) listing every other file under ``reports_dir``.
 
     Links are relative to ``out_path``'s folder, which must be ``reports_dir`` itself;
     ``answer`` (rows of the field-test summary) opens the page; ``failed_plans`` ({plan:
     message}) are listed after the failed sessions. With ``sessions`` (the run's session ids),
-    the folders of other sessions are named as orphaned, not listed.
+    the folders of other sessions (and with ``plans``, of other plans) are named as orphaned,
+    not listed.
     """
     out_path = Path(out_path)
     if out_path.parent.resolve() != Path(reports_dir).resolve():
         raise ValueError(f"{out_path}: the index must be written directly in {reports_dir}")
-    groups = collect_reports(reports_dir, exclude=[out_path], sessions=sessions)
-    orphaned = orphaned_folders(reports_dir, sessions) if sessions is not None else []
+    groups = collect_reports(reports_dir, exclude=[out_path], sessions=sessions, plans=plans)
+    orphaned = orphaned_folders(reports_dir, sessions, plans) if sessions is not None else []
     page = render_index(
         groups,
         failed_sessions,
