@@ -42,7 +42,11 @@ ATOL = 1e-12
 
 
 def _copy_workflow(here: Path, there: Path, configfile: Path) -> None:
-    copy_pipeline(here, there)
+    # The compiled numba kernels come along: a kernel compiled afresh can differ from the same
+    # source loaded from numba's cache in the last digits (about 1e-8 relative, measured), so
+    # the rebuild runs the machine code the tree ran. The caches are trusted because they are
+    # invalidated by every source they were compiled from (sightline.compiled).
+    copy_pipeline(here, there, keep_caches=True)
     if not (there / configfile).exists() and not configfile.is_absolute():
         (there / configfile).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(here / configfile, there / configfile)
