@@ -42,10 +42,10 @@ ATOL = 1e-12
 
 
 def _copy_workflow(here: Path, there: Path, configfile: Path) -> None:
-    # The compiled numba kernels come along: a kernel compiled afresh can differ from the same
-    # source loaded from numba's cache in the last digits (about 1e-8 relative, measured), so
-    # the rebuild runs the machine code the tree ran. The caches are trusted because they are
-    # invalidated by every source they were compiled from (sightline.compiled).
+    # The compiled numba kernels come along (no compilation in the rebuild); they are trusted
+    # because they are invalidated by every source they were compiled from
+    # (sightline.compiled), and a kernel compiled afresh gives the same bits as the cached one
+    # (sightline.fusion.quatmath.FASTMATH; tests/unit/fusion/test_compiled_determinism.py).
     copy_pipeline(here, there, keep_caches=True)
     if not (there / configfile).exists() and not configfile.is_absolute():
         (there / configfile).parent.mkdir(parents=True, exist_ok=True)

@@ -17,8 +17,11 @@ from sightline.compiled import guard_cache
 
 guard_cache(__name__)  # before any kernel is compiled or loaded from the cache
 
-# fast-math flags that keep NaN/inf semantics (the kernels test isfinite)
-FASTMATH = {"nsz", "arcp", "contract", "reassoc"}
+# fast-math flags that keep NaN/inf semantics (the kernels test isfinite) and give the same
+# machine results whether a kernel is compiled afresh or loaded from numba's cache: with
+# "reassoc" the two differed in the last digits (about 1e-8 relative, measured 2026-12-24), so
+# a clean clone's first run and every later run disagreed; without it they agree bit for bit
+FASTMATH = {"nsz", "arcp", "contract"}
 
 
 @njit(cache=True, fastmath=FASTMATH, error_model="numpy")
