@@ -81,3 +81,31 @@ def earth_field(lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.dat
 def declination_deg(lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.date) -> float:
     """Magnetic declination (degrees east of true north) from the WMM."""
     return earth_field(lat_deg, lon_deg, alt_m, date).declination_deg
+
+
+#: Epoch of the model a date-less question uses (a plan: a test not yet recorded).
+PLANNING_EPOCH = "2025-01-01"
+
+
+def declination_uncertainty_deg(
+    lat_deg: float, lon_deg: float, alt_m: float, date: str | dt.date | None = None
+) -> float:
+    """The World Magnetic Model's own 1-sigma uncertainty of the declination (deg) at a place
+    and date: the error model of the WMM technical reports (commission error plus the crustal
+    and disturbance fields the model leaves out; it grows where the horizontal intensity is
+    small), as ``pygeomag`` evaluates it. About 0.35-0.38 deg at the bundled site. A date before
+    the 2015 model (whose reports give no such model) uses the WMM2015 figures; ``date`` None
+    uses :data:`PLANNING_EPOCH`.
+
+    Raises
+    ------
+    ValueError
+        As :func:`model_file`.
+    """
+    when = PLANNING_EPOCH if date is None else date
+    year = decimal_year(when)
+    path = model_file(when)
+    if year < 2015.0:
+        path, year = "wmm/WMM_2015v2.COF", 2015.0
+    r = _model(path).calculate(glat=lat_deg, glon=lon_deg, alt=alt_m / 1000.0, time=year)
+    return float(r.calculate_uncertainty().d)

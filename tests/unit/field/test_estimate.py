@@ -8,7 +8,7 @@ from scipy import stats
 
 from sightline import uncertainty as unc
 from sightline.field import estimate as est
-from sightline.field.intersect import LineSet, solve_lines
+from sightline.field.intersect import LineSet, solve_lines, solve_points
 from sightline.settings.field import EstimateUncertainty
 
 CHI2_95 = stats.chi2.ppf(0.95, 2)
@@ -264,3 +264,26 @@ def test_batch_rule_and_correction_on_correlated_epochs():
         fixed = est.batch_means_cov(x, 10)
         old += m @ np.linalg.solve(fixed, m) <= CHI2_95
     assert ours / len(series) > 0.85 and old / len(series) < 0.75
+
+
+def test_a_shared_heading_offset_turns_every_line_alike():
+    # two observers 100 m south and east of the target: a common turn of both azimuths by d
+    # moves the solution by sum_k J_h,k d, which an independent offset per observer does not
+    p = np.array([[[0.0, -100.0, 0.0], [100.0, 0.0, 0.0]]])
+    az = np.array([[0.0, 270.0]])
+    ones = np.ones((1, 2))
+    lines = LineSet(p, az, 0 * ones, np.ones((1, 2, 3)), ones, ones)
+    jac = est.epoch_jacobian(lines, "2d")
+    d = 0.5  # deg
+    turned = LineSet(p, az + d, 0 * ones, np.ones((1, 2, 3)), ones, ones)
+    moved = solve_points(turned, "2d")[0] - solve_points(lines, "2d")[0]
+    _, head = est.bias_covariances(jac, [0.0, 0.0], [0.0, 0.0], common_heading_sigma_deg=d)
+    turn = jac[0, :, [2, 5]].sum(axis=0) * np.radians(d)
+    assert np.allclose(turn, moved, rtol=0.02)  # first order in d
+    assert np.allclose(head[0], np.outer(turn, turn), rtol=1e-9)
+    _, independent = est.bias_covariances(jac, [0.0, 0.0], [d, d])
+    # both lines turned alike move the crossing along the circle through the observers:
+    # the shared offset has its own covariance, not that of two independent ones
+    assert not np.allclose(head[0], independent[0], rtol=0.05)
+    _, none = est.bias_covariances(jac, [0.0, 0.0], [0.0, 0.0])
+    assert np.allclose(none, 0.0)

@@ -20,7 +20,12 @@ from sightline.adapters.common import param, stage_log
 from sightline.calibration.streams import COLUMNS
 from sightline.errors import LogError
 from sightline.fusion import fuse
-from sightline.fusion.pointing import mean_position, orientation_columns, resolve_declination
+from sightline.fusion.pointing import (
+    declination_sigma_deg,
+    mean_position,
+    orientation_columns,
+    resolve_declination,
+)
 from sightline.provenance import write_json, write_parquet
 
 
@@ -91,6 +96,7 @@ def run(input, output, params, wildcards, log) -> None:
             fusion.get("declination_fallback_deg"),
             where,
         )
+        decl_sigma = declination_sigma_deg(decl_source, pos, param(params, "date"))
         has_gyro = bool(np.isfinite(gyr).any())
         still = applied.get("still_span_s")
         t0 = time.perf_counter()
@@ -123,6 +129,7 @@ def run(input, output, params, wildcards, log) -> None:
             "method": fusion["method"],
             "declination_deg": decl,
             "declination_source": decl_source,
+            "declination_sigma_deg": decl_sigma,
             "pointing_axis": list(map(float, axis)),
             "gyro_used": has_gyro,
             "note": None if has_gyro else "no gyroscope: accelerometer + magnetometer only",

@@ -252,14 +252,20 @@ def bias_jacobian(lines: LineSet, method: str, included: NDArray[np.bool_]) -> N
 
 
 def bias_covariances(
-    jac: NDArray[np.float64], position_sigma_m: ArrayLike, heading_sigma_deg: ArrayLike
+    jac: NDArray[np.float64],
+    position_sigma_m: ArrayLike,
+    heading_sigma_deg: ArrayLike,
+    common_heading_sigma_deg: ArrayLike = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Covariances (..., 2, 2) m^2 of the mean from independent offsets of the observers'
-    positions and headings.
+    """Covariances (..., 2, 2) m^2 of the mean from offsets of the observers' positions and
+    headings: independent offsets per observer, plus one heading offset that all observers
+    share (the declination's error: every line of sight turns by it alike).
 
     ``jac`` (..., 2, 3K) from :func:`bias_jacobian` / :func:`epoch_jacobian`;
     ``position_sigma_m`` (..., K) per horizontal axis, ``heading_sigma_deg`` (..., K) (or
-    (K,) for every placement). Returns (position part, heading part).
+    (K,) for every placement); ``common_heading_sigma_deg`` (...) or a scalar. The heading
+    part is ``J_h (diag(sigma_k^2) + sigma_c^2 1 1^T) J_h^T``. Returns (position part, heading
+    part).
     """
     jac = np.asarray(jac, float)
     k = jac.shape[-1] // 3
@@ -272,6 +278,9 @@ def bias_covariances(
     head_var = np.radians(head_sig) ** 2
     pos = np.einsum("...ik,...k,...jk->...ij", jp, pos_var, jp)
     head = np.einsum("...ik,...k,...jk->...ij", jh, head_var, jh)
+    common = np.broadcast_to(np.radians(np.asarray(common_heading_sigma_deg, float)) ** 2, lead)
+    turn = jh.sum(axis=-1)  # (..., 2): the solution's move when every azimuth turns by 1 rad
+    head = head + common[..., None, None] * turn[..., :, None] * turn[..., None, :]
     return pos, head
 
 
@@ -298,6 +307,7 @@ def mean_ellipse(
     batches: ArrayLike,
     position_sigma_m: ArrayLike,
     heading_sigma_deg: ArrayLike,
+    common_heading_sigma_deg: ArrayLike = 0.0,
 ) -> dict[str, Any]:
     """The covariance of the mean estimate and its 95 % ellipse: THE error model of an
     estimate, batched over any leading shape (one session's group, or every placement of a
@@ -315,6 +325,9 @@ def mean_ellipse(
         The number of batch means ``scatter`` comes from (``k - 1`` degrees of freedom).
     position_sigma_m, heading_sigma_deg : array_like (..., K) or (K,)
         The bias priors of each observer (m per horizontal axis, deg).
+    common_heading_sigma_deg : array_like (...) or float
+        The heading offset all observers share (deg): the declination's uncertainty
+        (:func:`sightline.fusion.pointing.declination_sigma_deg`).
 
     Returns
     -------
@@ -324,7 +337,7 @@ def mean_ellipse(
         :func:`ellipse95`).
     """
     scatter = np.asarray(scatter, float)
-    pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg)
+    pos, head = bias_covariances(jac, position_sigma_m, heading_sigma_deg, common_heading_sigma_deg)
     cov = scatter + pos + head
     dof = effective_dof(scatter, cov, batches)
     a, b, az = ellipse95(cov, dof)
@@ -380,6 +393,7 @@ def mean_covariance(
     position_sigma_m: Sequence[float],
     heading_sigma_deg: Sequence[float],
     cfg: EstimateUncertainty,
+    common_heading_sigma_deg: float = 0.0,
 ) -> dict[str, Any]:
     """Covariance (2, 2) of the mean estimate and its parts.
 
@@ -398,6 +412,8 @@ def mean_covariance(
     cfg : EstimateUncertainty
         The batch rule (``max_batches``, ``min_batches``, ``batch_test_level``) of
         :func:`scatter_of_mean`.
+    common_heading_sigma_deg : float
+        The heading offset all observers share (deg; :func:`mean_ellipse`).
 
     Returns
     -------
@@ -413,7 +429,9 @@ def mean_covariance(
         jac = bias_jacobian(lines, method, included)
     else:
         jac = np.full((2, 3 * k_lines), np.nan)
-    parts = mean_ellipse(jac, scatter, k, position_sigma_m, heading_sigma_deg)
+    parts = mean_ellipse(
+        jac, scatter, k, position_sigma_m, heading_sigma_deg, common_heading_sigma_deg
+    )
     n = len(en_m)
     raw = np.trace(np.cov(np.asarray(en_m, float).T)) if n >= 2 else np.nan
     tr = np.trace(scatter)
@@ -487,8 +505,10 @@ def group_estimate(
     poses : mapping observer -> polars.DataFrame
         ``pose.parquet`` of each observer.
     sess : mapping
-        ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``) and
-        ``magnetic_disturbance_deg`` ({observer: deg}, from ``fusion.json``; optional).
+        ``observers``, ``target``, ``surveyed``, ``calibration`` (``session_info``),
+        ``magnetic_disturbance_deg`` ({observer: deg}) and ``declination_sigma_deg`` (the
+        declination's uncertainty, deg, shared by every observer), both from ``fusion.json``
+        and optional.
     cfg : EstimateUncertainty
         The bias priors and the batch rule (``metrics.uncertainty``).
     surveyed_sigma_m : float
@@ -522,5 +542,6 @@ def group_estimate(
             observers, sess.get("calibration"), cfg, sess.get("magnetic_disturbance_deg")
         ),
         cfg,
+        float(sess.get("declination_sigma_deg") or 0.0),
     )
     return estimate_columns(parts, mean_geo, method == "2d")

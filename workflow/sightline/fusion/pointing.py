@@ -94,7 +94,7 @@ def resolve_declination(
             value = declination_deg(lat, lon, alt if math.isfinite(alt) else 0.0, date)
         except ValueError as exc:
             raise SightlineError(f"{where}: key 'date': {exc}") from exc
-        return float(value), f"World Magnetic Model at {lat:.5f}, {lon:.5f} on {date}"
+        return float(value), f"{WMM_SOURCE} at {lat:.5f}, {lon:.5f} on {date}"
     if fallback_deg is not None:
         return float(fallback_deg), "config fusion.declination_fallback_deg"
     missing = "no GPS fix" if gps_lat_lon_alt is None else "no 'date'"
@@ -103,6 +103,25 @@ def resolve_declination(
         f"Magnetic Model cannot be used ({missing}); add declination_deg or date to "
         "session.yaml, or set fusion.declination_fallback_deg"
     )
+
+
+WMM_SOURCE = "World Magnetic Model"
+
+
+def declination_sigma_deg(
+    source: str, gps_lat_lon_alt: tuple[float, float, float] | None, date: str | None
+) -> float:
+    """1-sigma (deg) of a declination from :func:`resolve_declination`: the World Magnetic
+    Model's own uncertainty (:func:`sightline.magnetic.declination_uncertainty_deg`) when the
+    value came from the model; 0 for a value stated in ``session.yaml`` or the config fallback
+    (taken as given). Every observer of a session shares this error: it turns all their lines
+    of sight alike (:func:`sightline.field.estimate.bias_covariances`)."""
+    if not source.startswith(WMM_SOURCE) or gps_lat_lon_alt is None or date is None:
+        return 0.0
+    from sightline.magnetic import declination_uncertainty_deg
+
+    lat, lon, alt = gps_lat_lon_alt
+    return declination_uncertainty_deg(lat, lon, alt if math.isfinite(alt) else 0.0, date)
 
 
 def mean_position(

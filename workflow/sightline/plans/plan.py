@@ -83,13 +83,20 @@ def plan_conditions(
     uncertainty: EstimateUncertainty,
     intersection: Intersection,
 ) -> Conditions:
-    """The plan's stated conditions resolved with the config (:func:`conditions_of`)."""
+    """The plan's stated conditions resolved with the config (:func:`conditions_of`); the
+    declination's uncertainty is the World Magnetic Model's at the target's centre (at
+    :data:`sightline.magnetic.PLANNING_EPOCH`: a plan has no date), as a session whose
+    declination comes from the model has it."""
+    from sightline.magnetic import declination_uncertainty_deg
+
+    lat, lon, alt = plan_geometry(spec).origin
     return conditions_of(
         spec.get("conditions"),
         planning,
         uncertainty,
         intersection.surveyed_sigma_m,
         intersection.min_angle_deg,
+        declination_uncertainty_deg(lat, lon, alt),
     )
 
 

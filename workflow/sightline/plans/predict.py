@@ -58,6 +58,8 @@ class Conditions:
     heading_prior_deg: float
     batches: int
     min_angle_deg: float
+    #: the declination's uncertainty at the target (deg), shared by every observer
+    declination_sigma_deg: float = 0.0
 
     @property
     def scatter_of_mean_deg(self) -> float:
@@ -93,9 +95,11 @@ def conditions_of(
     uncertainty: EstimateUncertainty,
     surveyed_sigma_m: float,
     min_angle_deg: float,
+    declination_sigma_deg: float = 0.0,
 ) -> Conditions:
     """The plan's ``conditions`` (defaults: calibrated, ``planning.duration_s``, hand-held,
-    2-D, GPS positions) with the config's values for them."""
+    2-D, GPS positions) with the config's values for them; ``declination_sigma_deg`` the
+    declination's uncertainty at the target (deg)."""
     c = dict(conditions or {})
     holding = c.get("holding", "hand_held")
     scatter = getattr(planning.scatter, holding)
@@ -114,6 +118,7 @@ def conditions_of(
         heading_prior_deg=heading_prior_deg(None, uncertainty, calibrated),
         batches=expected_batches(duration, scatter.correlation_s, uncertainty),
         min_angle_deg=min_angle_deg,
+        declination_sigma_deg=float(declination_sigma_deg),
     )
 
 
@@ -175,6 +180,7 @@ def predict(observers: F64, target: F64, cond: Conditions) -> dict[str, Any]:
         np.full(len(flat), cond.batches),
         np.full(k, cond.position_sigma_m),
         np.full(k, cond.heading_prior_deg),
+        cond.declination_sigma_deg,
     )
     angle = intersection_angle_deg(lines.az)
     rng = np.linalg.norm((tgt[:, None, :] - flat)[..., :2], axis=-1).min(axis=1)

@@ -39,14 +39,18 @@ def _write_page(path: str, page: pages.Page, image: str) -> None:
     write_html_page(path, page.title, page.tables, page.notes, [relpath(image, path)])
 
 
-def disturbance_by_observer(observers: Sequence[str], files: Sequence[str]) -> dict:
-    """``{observer: magnetic disturbance (deg) or None}`` from each observer's ``fusion.json``
-    (:func:`sightline.adapters.fusion.magnetic_disturbance`); none without the files."""
+def fusion_priors(observers: Sequence[str], files: Sequence[str]) -> tuple[dict, float]:
+    """From each observer's ``fusion.json``: ``{observer: magnetic disturbance (deg) or None}``
+    (:func:`sightline.adapters.fusion.magnetic_disturbance`) and the session's declination
+    sigma (deg; the largest of the observers', 0 where none is recorded); none and 0 without
+    the files."""
     out: dict[str, float | None] = {}
+    decl_sigma = 0.0
     for o, f in zip(observers, files, strict=False):
-        record = json.loads(Path(f).read_text()).get("magnetic_disturbance") or {}
-        out[o] = record.get("disturbance_deg")
-    return out
+        info = json.loads(Path(f).read_text())
+        out[o] = (info.get("magnetic_disturbance") or {}).get("disturbance_deg")
+        decl_sigma = max(decl_sigma, float(info.get("declination_sigma_deg") or 0.0))
+    return out, decl_sigma
 
 
 def run_metrics(input, output, params, wildcards, log) -> None:
@@ -62,7 +66,7 @@ def run_metrics(input, output, params, wildcards, log) -> None:
         isect = Intersection.from_mapping(param(params, "intersection", {}), "intersection")
         sess = dict(param(params, "session"))
         observers = list(sess["observers"])
-        sess["magnetic_disturbance_deg"] = disturbance_by_observer(
+        sess["magnetic_disturbance_deg"], sess["declination_sigma_deg"] = fusion_priors(
             observers, param(input, "fusion", [])
         )
         poses = read_by_observer(observers, param(input, "poses"))
