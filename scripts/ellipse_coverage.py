@@ -34,6 +34,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import polars as pl
@@ -235,6 +236,16 @@ def report(res: pl.DataFrame, run: str) -> str:
     return "\n".join(parts) + "\n"
 
 
+def work_folder(keep: Path | None, prefix: str) -> tuple[Path, Any]:
+    """The folder to work in: ``keep`` (made new, kept afterwards) or a temporary one; and the
+    ``TemporaryDirectory`` to clean up (None when kept)."""
+    if keep:
+        keep.mkdir(parents=True, exist_ok=False)
+        return keep, None
+    tmp = tempfile.TemporaryDirectory(prefix=prefix)
+    return Path(tmp.name), tmp
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sessions", type=int, default=40)
@@ -262,13 +273,7 @@ def main() -> int:
         (args.out / "coverage.md").write_text(text)
         print(text)
         return 0
-    tmp = None
-    if args.keep:
-        work = args.keep
-        work.mkdir(parents=True, exist_ok=False)
-    else:
-        tmp = tempfile.TemporaryDirectory(prefix="sightline_coverage_")
-        work = Path(tmp.name)
+    work, tmp = work_folder(args.keep, "sightline_coverage_")
     t0 = time.perf_counter()
     sessions = prepare(work, args.sessions, args.seed, args.duration_s)
     t_sim = time.perf_counter() - t0

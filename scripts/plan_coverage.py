@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -138,13 +137,7 @@ def main() -> int:
     config = Config.from_mapping(yaml.safe_load((REPO / "config" / "config.yaml").read_text()))
     unc, inter = config.metrics.uncertainty, config.intersection
     averaged_s = args.duration_s - 6.0  # the window [4, duration - 2]
-    tmp = None
-    if args.keep:
-        work = args.keep
-        work.mkdir(parents=True, exist_ok=False)
-    else:
-        tmp = tempfile.TemporaryDirectory(prefix="sightline_plan_coverage_")
-        work = Path(tmp.name)
+    work, tmp = ec.work_folder(args.keep, "sightline_plan_coverage_")
     ec.prepare(work, 0, args.seed, args.duration_s)  # the pipeline and calibration sessions
     rows, i = [], 0
     for name in PLANS:
