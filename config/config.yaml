@@ -217,6 +217,7 @@ limits:                           # what one session's input may cost (docs/reli
   log_max_bytes: 2000000000       # largest content of one log file after gzip decompression, checked while streaming, bytes
   line_max_bytes: 4096            # longest line of a log, checked while streaming before any reader sees it, bytes
   stage_timeout_min: 15.0         # wall-clock limit of a stage reading a session's raw input (ingest, validate; run in a child process), min
+  stage_memory_max_mb: 8000.0     # resident-memory limit of such a stage, watched in its child process (a valid 2 GB log needs about 6 GB), MB
   session_yaml_max_bytes: 1000000 # largest session.yaml read (when the workflow is planned), bytes
   observers_max_count: 16         # most observers of one field test (each is a chain of jobs to plan), count
 

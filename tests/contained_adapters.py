@@ -39,3 +39,14 @@ def disk_full(input, output, params, wildcards, log) -> None:  # noqa: A002
     with open(output[0], "w") as fh:
         fh.write("partial")
     raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), output[0])
+
+
+def hog(input, output, params, wildcards, log) -> None:  # noqa: A002
+    """Touches memory page by page until it is stopped (about 600 MB at most)."""
+    kept = []
+    for _ in range(60):
+        block = bytearray(10_000_000)
+        block[::4096] = b"x" * len(block[::4096])
+        kept.append(block)
+        time.sleep(0.02)
+    time.sleep(600)

@@ -31,6 +31,7 @@ rule ingest:
         limits=config["limits"],
         # run in a child process with this time limit (sightline.adapters.contained)
         timeout_min=config["limits"]["stage_timeout_min"],
+        memory_max_mb=config["limits"]["stage_memory_max_mb"],
         root=lambda w: str(SESSIONS[w.session].folder),
         code=code_of("sightline.adapters.io:run_ingest"),
     run:

@@ -29,6 +29,7 @@ rule validate:
         limits=config["limits"],
         # run in a child process with this time limit (sightline.adapters.contained)
         timeout_min=config["limits"]["stage_timeout_min"],
+        memory_max_mb=config["limits"]["stage_memory_max_mb"],
         session=lambda w: dag.validation_info(SESSIONS[w.session]),
         code=code_of("sightline.adapters.validation:run_validate"),
     run:

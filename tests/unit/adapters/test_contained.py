@@ -15,9 +15,11 @@ from sightline.adapters.runner import run_stage
 from sightline.errors import EnvironmentFailure, environment_cause
 
 
-def _params(name: str, timeout_min: float | None = 1.0) -> SimpleNamespace:
+def _params(
+    name: str, timeout_min: float | None = 1.0, memory_max_mb: float | None = None
+) -> SimpleNamespace:
     code = {"adapter": f"contained_adapters:{name}", "modules": {"workflow/x.py": "0" * 64}}
-    return SimpleNamespace(code=code, timeout_min=timeout_min)
+    return SimpleNamespace(code=code, timeout_min=timeout_min, memory_max_mb=memory_max_mb)
 
 
 def _job(tmp_path: Path, name: str, **kw):
@@ -65,6 +67,20 @@ def test_a_hang_is_stopped_at_the_time_limit(tmp_path):
     assert time.monotonic() - started < 30
     rec = failures.read(outs[1])
     assert "limits.stage_timeout_min" in rec["error"]
+
+
+def test_a_process_over_the_memory_limit_is_stopped_and_fails_the_session(tmp_path):
+    started = time.monotonic()
+    outs, _ = _job(tmp_path, "hog", timeout_min=1.0, memory_max_mb=250.0)
+    assert time.monotonic() - started < 30  # stopped at the limit, not at the time limit
+    for path in outs:
+        rec = failures.read(path)
+        assert rec is not None and "limits.stage_memory_max_mb = 250 MB" in rec["error"]
+
+
+def test_a_job_within_the_memory_limit_runs_as_usual(tmp_path):
+    outs, _ = _job(tmp_path, "ok", memory_max_mb=4000.0)
+    assert failures.read(outs[0]) is None
 
 
 @pytest.mark.parametrize("timeout_min", [1.0, None])

@@ -14,8 +14,8 @@ What can happen to the child, and what the parent makes of it:
 * it ends normally: its outputs are results or failure records (written by the child);
 * a failure of the machine (:class:`sightline.errors.EnvironmentFailure`): the job fails in
   Snakemake's terms and the next run retries it;
-* it runs past the time limit: it is killed, and the job's outputs become failure records
-  naming the limit;
+* it runs past the time limit, or its resident memory grows past the memory limit (looked at
+  every 0.1 s): it is killed, and the job's outputs become failure records naming the limit;
 * it dies (a signal, an abort, a non-zero exit): the job's outputs become failure records
   naming the signal; what the child printed last (a Rust panic, say) is in the job's log;
   a child stopped with the run (SIGTERM, SIGINT, SIGHUP) is not a result: it is retried.
@@ -30,6 +30,7 @@ import multiprocessing
 import os
 import signal
 import threading
+import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -138,6 +139,36 @@ def _death(exitcode: int | None) -> str:
     return f"exited with status {exitcode}"
 
 
+#: how often the parent looks at the child's memory, s
+WATCH_S = 0.1
+
+
+def resident_mb(pid: int) -> float:
+    """Resident memory (MB) of process ``pid`` (``/proc/<pid>/statm``); 0 when unknown."""
+    try:
+        with open(f"/proc/{pid}/statm") as fh:
+            pages = int(fh.read().split()[1])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+    return pages * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def _watch(proc: Any, timeout_s: float, memory_max_mb: float | None) -> str | None:
+    """Wait for ``proc``: ``"time"`` when it runs past ``timeout_s``, ``"memory"`` when its
+    resident memory exceeds ``memory_max_mb`` (looked at every :data:`WATCH_S`), None when
+    it ended by itself."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return "time" if proc.is_alive() else None
+        proc.join(min(WATCH_S, left) if memory_max_mb else left)
+        if not proc.is_alive():
+            return None
+        if memory_max_mb and resident_mb(proc.pid) > memory_max_mb:
+            return "memory"
+
+
 def run_contained(
     stage: str,
     input: Any,
@@ -147,8 +178,10 @@ def run_contained(
     log: Sequence[str],
     threads: int,
     timeout_s: float,
+    memory_max_mb: float | None = None,
 ) -> None:
-    """Run a session's job in a child process, at most ``timeout_s`` seconds.
+    """Run a session's job in a child process, at most ``timeout_s`` seconds and, when
+    ``memory_max_mb`` is given, at most that resident memory (MB, :func:`_watch`).
 
     Raises
     ------
@@ -171,14 +204,21 @@ def run_contained(
     proc = ctx.Process(target=_child, args=(payload, send), name=f"sightline-{stage}")
     proc.start()
     send.close()
-    proc.join(timeout_s)
-    if proc.is_alive():
+    over = _watch(proc, timeout_s, memory_max_mb)
+    if over is not None:
         proc.kill()
         proc.join()
-        message = (
-            f"the stage ran longer than limits.stage_timeout_min = {timeout_s / 60:g} min and "
-            "was stopped (an input that makes a reader hang, or a machine far too busy)"
-        )
+        if over == "time":
+            message = (
+                f"the stage ran longer than limits.stage_timeout_min = {timeout_s / 60:g} min "
+                "and was stopped (an input that makes a reader hang, or a machine far too busy)"
+            )
+        else:
+            message = (
+                f"the stage's process used more than limits.stage_memory_max_mb = "
+                f"{memory_max_mb:g} MB of memory and was stopped (an input far larger than it "
+                "looks, or a limit too low for this log)"
+            )
         fail_job(stage, input, output, params, wildcards, log, message)
         return
     try:

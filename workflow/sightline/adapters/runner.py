@@ -123,7 +123,7 @@ def run_stage(
         Snakemake's objects for the job, passed on to the adapter (``wildcards`` only when
         the adapter takes it). ``params.code`` is :func:`code_param` of the adapter; a
         ``params.timeout_min`` runs a session's job in a child process with that time limit
-        (:mod:`sightline.adapters.contained`).
+        (and ``params.memory_max_mb``, its memory limit: :mod:`sightline.adapters.contained`).
     threads : int
         The job's ``threads:`` (what Snakemake granted), for the adapter's parallel code
         (:func:`job_threads`).
@@ -144,7 +144,10 @@ def run_stage(
     if session is not None and timeout_min is not None:
         from sightline.adapters.contained import run_contained
 
-        run_contained(stage, input, output, params, wildcards, log, threads, 60.0 * timeout_min)
+        memory_mb = getattr(params, "memory_max_mb", None)
+        run_contained(
+            stage, input, output, params, wildcards, log, threads, 60.0 * timeout_min, memory_mb
+        )
         return
     run_here(stage, input, output, params, wildcards, log, threads)
 

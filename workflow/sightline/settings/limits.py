@@ -34,6 +34,14 @@ class Limits(Section):
         "in a child process; a stage over it fails its session",
         exclusiveMinimum=0,
     )
+    stage_memory_max_mb: float = setting(
+        8000.0,
+        "MB",
+        "resident memory limit of a stage that reads a session's raw input (ingest, validate), "
+        "watched in its child process; a stage over it is stopped and fails its session (a "
+        "valid 2 GB log needs about 6 GB in ingest)",
+        exclusiveMinimum=0,
+    )
     session_yaml_max_bytes: int = setting(
         1_000_000,
         "bytes",
