@@ -1,6 +1,7 @@
 """Exceptions that carry a user-facing message naming the file, key or line at fault."""
 
 import errno
+import stat
 
 
 class SightlineError(Exception):
@@ -44,6 +45,20 @@ ENVIRONMENT_MESSAGES = (
     "os error 5)",
     "os error 122",
 )
+
+
+def file_kind(mode: int) -> str:
+    """What a file that is not a regular one is, from its ``st_mode`` (for messages)."""
+    for test, name in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISFIFO, "a FIFO (named pipe)"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
 
 
 def environment_cause(exc: BaseException) -> BaseException | None:

@@ -32,7 +32,7 @@ from typing import Any, BinaryIO
 
 import polars as pl
 
-from sightline.errors import LogError, environment_cause
+from sightline.errors import LogError, environment_cause, file_kind
 
 GZIP_MAGIC = b"\x1f\x8b"
 SNIFF_BYTES = 65536
@@ -75,19 +75,6 @@ def is_environment_error(exc: BaseException) -> bool:
     return environment_cause(exc) is not None
 
 
-def _kind_of_mode(mode: int) -> str:
-    for test, name in (
-        (stat.S_ISFIFO, "a FIFO (named pipe)"),
-        (stat.S_ISCHR, "a character device"),
-        (stat.S_ISBLK, "a block device"),
-        (stat.S_ISSOCK, "a socket"),
-        (stat.S_ISDIR, "a folder"),
-    ):
-        if test(mode):
-            return name
-    return "not a regular file"
-
-
 def regular_file(path: str | Path, root: str | Path | None = None) -> Path:
     """``path``, checked to be a regular file (inside ``root`` when given) without opening it.
 
@@ -114,7 +101,7 @@ def regular_file(path: str | Path, root: str | Path | None = None) -> Path:
             raise
         raise LogError(f"{path}: cannot be read: {exc.strerror or exc}") from exc
     if not stat.S_ISREG(mode):
-        raise LogError(f"{path}: is {_kind_of_mode(mode)}; a log must be a regular file")
+        raise LogError(f"{path}: is {file_kind(mode)}; a log must be a regular file")
     return path
 
 

@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from sightline.errors import ConfigError, SessionError
+from sightline.errors import ConfigError, SessionError, file_kind
 from sightline.sessions.checks import early_problems
 from sightline.settings.checks import non_finite, non_text_keys, schema_errors
 from sightline.settings.fusion import Fusion
@@ -146,19 +146,6 @@ def dump_session_yaml(spec: Mapping[str, Any]) -> str:
     )
 
 
-def _file_kind(mode: int) -> str:
-    for test, name in (
-        (stat.S_ISDIR, "a folder"),
-        (stat.S_ISFIFO, "a FIFO (named pipe)"),
-        (stat.S_ISCHR, "a character device"),
-        (stat.S_ISBLK, "a block device"),
-        (stat.S_ISSOCK, "a socket"),
-    ):
-        if test(mode):
-            return name
-    return "not a regular file"
-
-
 def resolved_inside(path: Path, folder: Path, what: str = "") -> Path:
     """``path`` with its symbolic links resolved; ``SessionError`` when it leaves ``folder``.
 
@@ -200,7 +187,7 @@ def read_bounded(path: Path, max_bytes: int, folder: Path | None = None) -> byte
         real = resolved_inside(path, folder if folder is not None else path.parent)
         st = os.stat(real)
     if not stat.S_ISREG(st.st_mode):
-        raise SessionError(f"{path}: {_file_kind(st.st_mode)}, not a regular file; not read")
+        raise SessionError(f"{path}: {file_kind(st.st_mode)}, not a regular file; not read")
     too_big = (
         f"{path}: larger than the limit of {max_bytes} bytes ({SIZE_LIMIT_KEY} in "
         "config/config.yaml); not read"
@@ -374,7 +361,7 @@ def validate_session_spec(
             raise SessionError(f"{path}: key '{key}': {exc}") from exc
         if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
             raise SessionError(
-                f"{path}: key '{key}': log file {target} is {_file_kind(mode)}, not a regular "
+                f"{path}: key '{key}': log file {target} is {file_kind(mode)}, not a regular "
                 "file or a folder of stream files; not read"
             )
         if stat.S_ISDIR(mode) and spec_format(spec, key) not in (None, "csv"):
